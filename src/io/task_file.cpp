@@ -541,13 +541,15 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
 
   if (top.has("solver")) {
     const Node s = top["solver"];
-    s.allowKeys({"damping_threshold", "max_damping", "rank_tolerance", "residual_tolerance", "velocity_limit_factor"});
+    s.allowKeys({"damping_threshold", "max_damping", "rank_tolerance", "residual_tolerance", "velocity_limit_factor",
+                 "cholesky_fast_path"});
     task.solver.damping_threshold = s.nonNegative("damping_threshold", task.solver.damping_threshold);
     task.solver.max_damping = s.nonNegative("max_damping", task.solver.max_damping);
     task.solver.rank_tolerance = s.positive("rank_tolerance", task.solver.rank_tolerance);
     task.solver.residual_tolerance = s.positive("residual_tolerance", task.solver.residual_tolerance);
     task.solver.velocity_limit_factor = s.positive("velocity_limit_factor", task.solver.velocity_limit_factor);
     if (task.solver.velocity_limit_factor > 1) s["velocity_limit_factor"].fail("must be in (0, 1]");
+    if (s.has("cholesky_fast_path")) task.solver.cholesky_fast_path = s["cholesky_fast_path"].toBool();
   }
   if (top.has("consistency")) {
     const Node c = top["consistency"];

@@ -3,12 +3,57 @@
 #include "itasc/solver/symmetric_eigen.hpp"
 
 #include <algorithm>
+#include <initializer_list>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <stdexcept>
 
 namespace itasc {
+
+namespace {
+// In-place Cholesky factorisation G = L L^T of a small symmetric matrix: L overwrites the
+// lower triangle (the strict upper triangle is not read). False if a pivot is not positive
+// (G is not positive definite to rounding), or not finite.
+bool choleskyInPlace(Eigen::Ref<Eigen::MatrixXd> G) {
+  const Eigen::Index m = G.rows();
+  for (Eigen::Index j = 0; j < m; ++j) {
+    double d = G(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= G(j, k) * G(j, k);
+    if (!(d > 0) || !std::isfinite(d)) return false;
+    d = std::sqrt(d);
+    G(j, j) = d;
+    for (Eigen::Index i = j + 1; i < m; ++i) {
+      double s = G(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) s -= G(i, k) * G(j, k);
+      G(i, j) = s / d;
+    }
+  }
+  return true;
+}
+
+// Y <- L^-1 Y (forward substitution, each column of Y), L lower triangular from choleskyInPlace.
+template <typename Derived>
+void forwardSubstitute(const Eigen::MatrixXd& L, Eigen::MatrixBase<Derived>& Y) {
+  const Eigen::Index m = L.rows();
+  for (Eigen::Index c = 0; c < Y.cols(); ++c)
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double s = Y(i, c);
+      for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * Y(k, c);
+      Y(i, c) = s / L(i, i);
+    }
+}
+
+// y <- L^-T y (backward substitution).
+void backwardSubstitute(const Eigen::MatrixXd& L, Eigen::VectorXd& y) {
+  const Eigen::Index m = L.rows();
+  for (Eigen::Index i = m - 1; i >= 0; --i) {
+    double s = y[i];
+    for (Eigen::Index k = i + 1; k < m; ++k) s -= L(k, i) * y[k];
+    y[i] = s / L(i, i);
+  }
+}
+}  // namespace
 
 const char* toString(SolverStatus s) {
   switch (s) {
@@ -46,6 +91,7 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
     L.ev.resize(m);
     L.U.resize(m, m);
     L.work.resize(m, m);
+    L.C.resize(m, m);
     levels_.push_back(std::move(L));
   }
   inv_sqrt_wq_ = joint_weights.cwiseSqrt().cwiseInverse();
@@ -53,6 +99,39 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
   x_.resize(n_);
   dx_.resize(n_);
   N_.resize(n_, n_);
+}
+
+bool VelocitySolver::solveWellConditioned(Level& L, double eps, double tol2) {
+  // The fast path (MATH.md "Control"): if G - t^2 I is positive definite, with t^2 above both
+  // the damping threshold eps^2 and the rank tolerance (absolute, and relative to rounding in
+  // G: trace(G) >= lambda_max bounds the Jacobi path's zero2 from above), then every
+  // eigenvalue of G exceeds t^2: no damping (lambda = 0) and full rank, so the Jacobi path
+  // would compute x += A~^T G^-1 r and N -= A~^T G^-1 A~ exactly; here by Cholesky, G = L L^T.
+  const Eigen::Index m = L.G.rows();
+  const double t2 = std::max({eps * eps, tol2, 64.0 * std::numeric_limits<double>::epsilon() * L.G.trace()});
+  L.C = L.G;
+  L.C.diagonal().array() -= t2;
+  if (!choleskyInPlace(L.C)) return false;
+  L.C = L.G;
+  if (!choleskyInPlace(L.C)) return false;
+  // x += A~^T G^-1 r, G^-1 r = L^-T L^-1 r
+  L.coef = L.r;
+  forwardSubstitute(L.C, L.coef);
+  backwardSubstitute(L.C, L.coef);
+  dx_.noalias() = L.Atil.transpose() * L.coef;
+  x_ += dx_;
+  // The level's residual after its own solution (lower levels cannot change it).
+  L.r = L.bhat;
+  L.r.noalias() -= L.Ahat * x_;
+  // N -= A~^+ A~ = (L^-1 A~)^T (L^-1 A~): only if a lower level follows.
+  if (&L != &levels_.back()) {
+    L.UtA = L.Atil;
+    forwardSubstitute(L.C, L.UtA);
+    L.tmp.noalias() = L.UtA.transpose() * L.UtA;
+    N_ -= L.tmp;
+  }
+  (void)m;
+  return true;
 }
 
 SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& qdot) {
@@ -85,6 +164,17 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
     L.r = L.bhat;
     L.r.noalias() -= L.Ahat * x_;
     L.G.noalias() = L.Atil * L.Atil.transpose();
+    if (opt_.cholesky_fast_path && m > 0 && m <= dof && solveWellConditioned(L, eps, tol2)) {
+      // sigma_min is known only to exceed the threshold: report the threshold (a bound).
+      rep.sigma_min = std::min(rep.sigma_min, eps);
+      rep.sigma_min_bounded = true;
+      if (L.r.cwiseAbs().maxCoeff() > opt_.residual_tolerance) {
+        rep.level_not_achieved = true;
+        if (rep.worst_level == 0) rep.worst_level = L.priority;
+      }
+      if (k + 1 < levels_.size()) dof -= m;
+      continue;
+    }
     // Eigenvalues ascending; G is overwritten. Warm started from the last cycle's eigenvectors
     // (A changes little from one control cycle to the next): same accuracy, fewer sweeps.
     if (L.warm)

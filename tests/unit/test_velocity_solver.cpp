@@ -66,6 +66,7 @@ TEST(VelocitySolver, WarmStartedSolvesEqualColdOnes) {
   const Eigen::MatrixXd A0 = randomMatrix(m, n, rng), dA = randomMatrix(m, n, rng);
   const Eigen::VectorXd b = randomVector(m, rng), wq = Eigen::VectorXd::Constant(n, 1.0);
   SolverOptions opt;
+  opt.cholesky_fast_path = false;  // the eigen-decomposition on every level, so its warm start
   const std::vector<int> prio = {1, 1, 2, 2};
   const std::vector<double> w(4, 1.0);
   VelocitySolver stepped(prio, w, wq, unlimited(n), opt);
@@ -92,6 +93,50 @@ TEST(VelocitySolver, WarmStartedSolvesEqualColdOnes) {
   }
   EXPECT_TRUE(damped);
   EXPECT_TRUE(undamped);
+}
+
+// The Cholesky fast path changes the work, not the result: with and without it, the same qdot,
+// the same damping decision and the same null-space projector, on problems from well
+// conditioned to just below the damping threshold, with one, two and three priority levels,
+// under- and over-constrained levels, and weights.
+TEST(VelocitySolver, CholeskyFastPathEqualsTheEigenDecomposition) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.5, 2.0);
+  const int n = 6;
+  const std::vector<std::vector<int>> priorities = {{1, 1, 1, 1}, {1, 1, 2, 2}, {1, 2, 2, 3, 3, 3, 3}, {1, 1, 1, 1, 1, 1, 1}};
+  int fast = 0, decomposed = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::vector<int>& prio = priorities[static_cast<std::size_t>(trial % 4)];
+    const int m = static_cast<int>(prio.size());
+    std::vector<double> w(static_cast<std::size_t>(m));
+    for (double& x : w) x = u(rng);
+    Eigen::VectorXd wq(n);
+    for (int i = 0; i < n; ++i) wq[i] = u(rng);
+    Eigen::MatrixXd A = randomMatrix(m, n, rng);
+    // Rows 0 and 1 close to parallel: sigma_min of level 1 from 0.1 to 0.001, across the
+    // threshold 0.02 (or, for the first kind, m = 4 rows in one level, the same).
+    const double gap = std::pow(10.0, -1.0 - 2.0 * (trial % 50) / 49.0);
+    A.row(1) = A.row(0) + gap * randomMatrix(1, n, rng);
+    const Eigen::VectorXd b = randomVector(m, rng);
+    SolverOptions on, off;
+    off.cholesky_fast_path = false;
+    VelocitySolver s_on(prio, w, wq, unlimited(n), on), s_off(prio, w, wq, unlimited(n), off);
+    Eigen::VectorXd q_on(n), q_off(n);
+    const SolveReport r_on = s_on.solve(A, b, q_on), r_off = s_off.solve(A, b, q_off);
+    (r_on.sigma_min_bounded ? fast : decomposed)++;
+    EXPECT_FALSE(r_off.sigma_min_bounded);
+    EXPECT_EQ(r_on.damped, r_off.damped) << "trial " << trial;
+    EXPECT_EQ(r_on.level_not_achieved, r_off.level_not_achieved) << "trial " << trial;
+    EXPECT_LE(r_on.sigma_min, std::max(r_off.sigma_min, on.damping_threshold) * (1 + 1e-12));
+    // Both are backward stable: they agree to rounding amplified by the conditioning.
+    const double amplification = std::max(1.0, 1.0 / (r_off.sigma_min * r_off.sigma_min));
+    EXPECT_LT((q_on - q_off).cwiseAbs().maxCoeff(), 1e-13 * amplification * (1 + q_off.cwiseAbs().maxCoeff()))
+        << "trial " << trial << ", sigma_min " << r_off.sigma_min;
+    EXPECT_LT((s_on.nullSpaceProjector() - s_off.nullSpaceProjector()).cwiseAbs().maxCoeff(), 1e-13 * amplification)
+        << "trial " << trial;
+  }
+  EXPECT_GT(fast, 100);  // both paths taken often
+  EXPECT_GT(decomposed, 100);
 }
 
 // Under-constrained: the minimum-W_q-norm exact solution W^-1 A^T (A W^-1 A^T)^-1 b.

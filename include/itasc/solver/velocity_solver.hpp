@@ -20,6 +20,11 @@
 // x_k = x_{k-1} + A~_k^#(lambda) r_k, and N_k = N_{k-1} - A~_k^+ A~_k (exact projector, from
 // the singular values above rank_tolerance). A lower level cannot change A^_j x for j < k.
 //
+// Fast path: where a level's G = A~ A~^T minus (damping threshold)^2 I is positive definite
+// (one Cholesky factorisation decides it), sigma_min exceeds the threshold, there is no damping
+// and full rank, and the level is solved by Cholesky instead of the eigen-decomposition: the
+// same x and N to rounding (SolverOptions::cholesky_fast_path, on by default).
+//
 // Joint-velocity limits: if any |qdot_i| exceeds its limit, all of qdot is scaled by one
 // factor s < 1 (the direction is kept).
 
@@ -45,7 +50,10 @@ struct SolveReport {
   bool level_not_achieved = false;
   bool scaled = false;          ///< joint-velocity limit scaling applied
   double scale = 1.0;           ///< the common factor applied to qdot
-  double sigma_min = 0.0;       ///< smallest sigma_min over the levels
+  double sigma_min = 0.0;       ///< smallest sigma_min over the levels (see sigma_min_bounded)
+  /// True if some level took the well-conditioned fast path: its sigma_min is known only to
+  /// exceed damping_threshold, and counts as damping_threshold in sigma_min.
+  bool sigma_min_bounded = false;
   int worst_level = 0;          ///< priority of the first level not achieved (0: none)
 };
 
@@ -77,8 +85,13 @@ class VelocitySolver {
     Eigen::VectorXd bhat, r, coef, Utr, ev;
     Eigen::MatrixXd U;  // eigenvectors of G (symmetricEigen: no allocation); the next solve's warm start
     Eigen::MatrixXd work;
+    Eigen::MatrixXd C;  // Cholesky factor of G (fast path)
     bool warm = false;  // U holds the last solve's eigenvectors
   };
+  /// The well-conditioned fast path of one level (G = A~ A~^T formed, r set): true if taken
+  /// (x_, N_ and L.r updated), false if the level needs the eigen-decomposition.
+  bool solveWellConditioned(Level& L, double eps, double tol2);
+
   std::vector<Level> levels_;
   Eigen::VectorXd inv_sqrt_wq_, vmax_, x_, dx_;
   Eigen::MatrixXd N_;

@@ -56,6 +56,11 @@ struct SolverOptions {
   double residual_tolerance = 1e-6;
   /// Joint-velocity limits: from the robot model, scaled by this factor (0 < f <= 1).
   double velocity_limit_factor = 1.0;
+  /// Solve a level by Cholesky where its sigma_min is shown to exceed damping_threshold (one
+  /// factorisation of A~ A~^T - threshold^2 I decides it), instead of the eigen-decomposition:
+  /// the same qdot to rounding, fewer operations. Off: always the eigen-decomposition (exact
+  /// sigma_min in SolveReport).
+  bool cholesky_fast_path = true;
 };
 
 struct ConsistencyOptions {
