@@ -1,5 +1,6 @@
 add_library(itasc
   kinematics/primitive_chain.cpp
+  kinematics/inverse6.cpp
   kinematics/robot.cpp
   kinematics/urdf_loader.cpp
   task/trajectory.cpp

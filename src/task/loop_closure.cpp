@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "itasc/kinematics/inverse6.hpp"
+
 namespace itasc {
 
 const char* toString(LoopStatus s) {
@@ -24,7 +26,8 @@ LoopData::LoopData(const Task& task, int feature)
       Jq(6, task.numJoints()),
       Ju(6, task.numUncertain()),
       Mq(6, task.numJoints()),
-      Mu(6, task.numUncertain()) {
+      Mu(6, task.numUncertain()),
+      angular_block(task.features[static_cast<std::size_t>(feature)].angularBlock()) {
   Jq.setZero();
   Ju.setZero();
   Mq.setZero();
@@ -64,40 +67,12 @@ double residualNorm(const Vector6& e) { return e.cwiseAbs().maxCoeff(); }
 }  // namespace
 
 namespace {
-// Gauss-Jordan inversion with partial pivoting of a 6 x 6 matrix on a plain row-major
-// augmented array [A | I] (about 400 multiply-adds, no blocking machinery, no allocation).
-// Returns false if a pivot vanishes.
-bool invert6(const Matrix6& A, Matrix6& inv) {
-  double a[6][12];
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c) {
-      a[r][c] = A(r, c);
-      a[r][c + 6] = r == c ? 1.0 : 0.0;
-    }
-  for (int c = 0; c < 6; ++c) {
-    int p = c;
-    for (int r = c + 1; r < 6; ++r)
-      if (std::abs(a[r][c]) > std::abs(a[p][c])) p = r;
-    if (!(std::abs(a[p][c]) > 0)) return false;
-    if (p != c)
-      for (int k = 0; k < 12; ++k) std::swap(a[p][k], a[c][k]);
-    const double d = 1.0 / a[c][c];
-    for (int k = c; k < 12; ++k) a[c][k] *= d;
-    for (int r = 0; r < 6; ++r) {
-      if (r == c) continue;
-      const double f = a[r][c];
-      if (f == 0) continue;
-      for (int k = c; k < 12; ++k) a[r][k] -= f * a[c][k];
-    }
-  }
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c) inv(r, c) = a[r][c + 6];
-  return true;
-}
-
 // J^-1 and the 1-norm reciprocal condition number 1 / (|J|_1 |J^-1|_1), exact and cheap for 6 x 6.
+// By 3 x 3 blocks where the VKC has an angular block (its Euler angles), else (or where that
+// block or its Schur complement is ill conditioned) by Gauss-Jordan with pivoting.
 double invertVkcJacobian(LoopData& d) {
-  if (!invert6(d.J_vkc, d.Jinv)) {
+  const bool blocks = d.angular_block[0] >= 0 && invert6ByAngularBlock(d.J_vkc, d.angular_block, d.Jinv);
+  if (!blocks && !invert6(d.J_vkc, d.Jinv)) {
     d.rcond = 0.0;
     d.jinv_valid = false;
     return 0.0;

@@ -34,6 +34,24 @@ int VirtualKinematicChain::coordinateIndex(const std::string& n) const {
   return -1;
 }
 
+std::array<int, 3> VirtualKinematicChain::angularBlock() const {
+  switch (type) {
+    case FeatureType::LaserOnPlane:
+    case FeatureType::LaserOnCylinder: return {2, 3, 4};
+    case FeatureType::FrameToFrame: return {3, 4, 5};
+    case FeatureType::Custom: break;
+  }
+  std::array<int, 3> rot{-1, -1, -1};
+  int n = 0;
+  for (int k = 0; k < chain.size(); ++k) {
+    if (chain[k].type != MotionType::Revolute) continue;
+    if (n == 3) return {-1, -1, -1};
+    rot[static_cast<std::size_t>(n++)] = chain[k].coordinate;
+  }
+  if (n != 3 || rot[0] == rot[1] || rot[0] == rot[2] || rot[1] == rot[2]) return {-1, -1, -1};
+  return rot;
+}
+
 VirtualKinematicChain makeLaserOnPlane(std::string name, int o1, int o2) {
   VirtualKinematicChain v;
   v.name = std::move(name);

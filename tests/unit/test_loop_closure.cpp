@@ -5,6 +5,9 @@
 
 #include <Eigen/SVD>
 
+#include <Eigen/LU>
+
+#include "itasc/kinematics/inverse6.hpp"
 #include "itasc/task/loop_closure.hpp"
 #include "task_fixtures.hpp"
 
@@ -148,6 +151,40 @@ TEST_P(LoopClosure, ConsistentFeatureCoordinatesMoveAsMqAndMuSay) {
   }
 }
 
+// J_vkc^-1 by 3 x 3 blocks (Schur complement of the Euler angles' angular block) and by
+// Gauss-Jordan, against Eigen's fully pivoted LU, at random consistent states; and the inverse
+// the loop keeps (loopJacobians) is the block one for every shipped feature type.
+TEST_P(LoopClosure, VkcJacobianInversesEqualAFullyPivotedLu) {
+  const Task& t = tf_.task;
+  const VirtualKinematicChain& v = t.features[static_cast<std::size_t>(f_)];
+  ASSERT_GE(v.angularBlock()[0], 0) << "every feature of the battery has an angular block";
+  std::mt19937 rng(5);
+  RobotData rd(t.robot);
+  LoopData d(t, f_);
+  State s;
+  double worst_blocks = 0, worst_gj = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    ASSERT_TRUE(randomConsistentState(rng, s, d, rd)) << "trial " << trial;
+    ASSERT_FALSE(isFailure(loopJacobians(t, f_, rd, d)));
+    const Eigen::FullPivLU<Matrix6> lu(d.J_vkc);
+    ASSERT_TRUE(lu.isInvertible());
+    const Matrix6 ref = lu.inverse();
+    // Each inverse is accurate to about eps cond(J) relative to |J^-1|.
+    const double cond = d.J_vkc.cwiseAbs().colwise().sum().maxCoeff() * ref.cwiseAbs().colwise().sum().maxCoeff();
+    const double tol = 1e-14 * cond * ref.cwiseAbs().maxCoeff();
+    Matrix6 blocks, gj;
+    ASSERT_TRUE(invert6ByAngularBlock(d.J_vkc, v.angularBlock(), blocks));
+    ASSERT_TRUE(invert6(d.J_vkc, gj));
+    worst_blocks = std::max(worst_blocks, (blocks - ref).cwiseAbs().maxCoeff() / tol);
+    worst_gj = std::max(worst_gj, (gj - ref).cwiseAbs().maxCoeff() / tol);
+    EXPECT_TRUE(matrixNear(d.Jinv, blocks, 0.0)) << "the loop inverts by blocks, trial " << trial;
+  }
+  EXPECT_LT(worst_blocks, 1.0);
+  EXPECT_LT(worst_gj, 1.0);
+  std::printf("[ inverse  ] %s: worst error / (1e-14 cond |J^-1|): blocks %.3g, Gauss-Jordan %.3g\n", GetParam().c_str(),
+              worst_blocks, worst_gj);
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryFeatureType, LoopClosure, ::testing::Values("a", "b", "p", "c"),
                          [](const auto& info) { return info.param; });
 
@@ -195,6 +232,38 @@ TEST(LoopClosureStatus, LaserLoopsMustMeetTheFrontFaceInFrontOfTheLaser) {
   c << 0.5, 0.1, M_PI - 1.0, 0.4, 0.0, 0.4;  // oblique but still entering the surface
   EXPECT_TRUE(laserSeesFrontFace(v, c));
   EXPECT_TRUE(laserSeesFrontFace(makeFrameToFrame("p", 0, 1), Vector6::Zero()));  // no such rule
+}
+
+// The block inverse on random matrices, and its refusals: an angular block or a Schur
+// complement near singular (J itself fine) is left to Gauss-Jordan; bad column sets too.
+TEST(Inverse6, BlocksEqualLuAndRefuseIllConditionedBlocks) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> g(0, 1);
+  const std::array<int, 3> rot = {2, 3, 4};
+  for (int trial = 0; trial < 300; ++trial) {
+    Matrix6 J;
+    for (int i = 0; i < 36; ++i) J.data()[i] = g(rng);
+    const Matrix6 ref = J.fullPivLu().inverse();
+    Matrix6 inv;
+    const double cond = J.cwiseAbs().colwise().sum().maxCoeff() * ref.cwiseAbs().colwise().sum().maxCoeff();
+    if (invert6ByAngularBlock(J, rot, inv, 1e-3)) {
+      // Without pivoting the error grows with the blocks' conditioning too: bounded at 1e-3.
+      EXPECT_LT((inv - ref).cwiseAbs().maxCoeff(), 1e-10 * cond * ref.cwiseAbs().maxCoeff()) << "trial " << trial;
+    }
+    // The angular block of the rot columns made singular (rank 2), J still invertible.
+    Matrix6 K = J;
+    K.block<3, 1>(3, 4) = K.block<3, 1>(3, 2) + K.block<3, 1>(3, 3);
+    ASSERT_TRUE(K.fullPivLu().isInvertible());
+    EXPECT_FALSE(invert6ByAngularBlock(K, rot, inv));
+    Matrix6 gj;
+    EXPECT_TRUE(invert6(K, gj));
+    EXPECT_LT((gj * K - Matrix6::Identity()).cwiseAbs().maxCoeff(), 1e-8);
+  }
+  Matrix6 inv;
+  EXPECT_FALSE(invert6ByAngularBlock(Matrix6::Identity(), {2, 2, 4}, inv));
+  EXPECT_FALSE(invert6ByAngularBlock(Matrix6::Identity(), {-1, -1, -1}, inv));
+  EXPECT_FALSE(invert6ByAngularBlock(Matrix6::Identity(), {0, 1, 6}, inv));
+  EXPECT_FALSE(invert6(Matrix6::Zero(), inv));
 }
 
 TEST(LoopClosureStatus, NonFiniteInputKeepsThePreviousChif) {

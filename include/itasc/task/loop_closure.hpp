@@ -54,6 +54,7 @@ struct LoopData {
   double rcond = 0.0;       ///< reciprocal condition number of J_vkc in the 1-norm
   double residual = 0.0;    ///< |e| after the last consistency step (m and rad mixed, inf-norm)
   int iterations = 0;
+  std::array<int, 3> angular_block;  ///< the VKC's angularBlock(): how J_vkc is inverted
 
   LoopData(const Task& task, int feature);
 };

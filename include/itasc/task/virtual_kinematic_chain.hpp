@@ -43,6 +43,11 @@ struct VirtualKinematicChain {
 
   /// Index of a coordinate by name, -1 if absent.
   int coordinateIndex(const std::string& name) const;
+  /// The three coordinates whose columns of J_vkc carry an invertible angular block, so that
+  /// J_vkc is inverted by 3 x 3 blocks (invert6ByAngularBlock): the Euler angles of submotion
+  /// II (phi, theta, psi of the lasers; yaw, pitch, roll of frame_to_frame); for a custom VKC
+  /// its three rotations if it has exactly three, else {-1, -1, -1} (Gauss-Jordan).
+  std::array<int, 3> angularBlock() const;
   /// True for the laser features, whose coordinate `z` (index 5) is the distance along the beam.
   bool isLaser() const { return type == FeatureType::LaserOnPlane || type == FeatureType::LaserOnCylinder; }
 };
