@@ -24,6 +24,7 @@ void PrimitiveChain::addFixed(const Pose& X_prev_next) {
   s.X_prev_joint = X_prev_next;
   s.type = MotionType::Fixed;
   s.origin_rotation_is_identity = isIdentity(X_prev_next.R);
+  s.origin_is_identity = s.origin_rotation_is_identity && X_prev_next.p.isZero(0.0);
   segments_.push_back(s);
 }
 
@@ -42,6 +43,7 @@ void PrimitiveChain::addMotion(const Pose& X_prev_joint, MotionType type, const 
   s.axis = axis.normalized();
   s.coordinate = coordinate;
   s.origin_rotation_is_identity = isIdentity(X_prev_joint.R);
+  s.origin_is_identity = s.origin_rotation_is_identity && X_prev_joint.p.isZero(0.0);
   for (int i = 0; i < 3; ++i) {
     if (std::abs(std::abs(s.axis[i]) - 1.0) == 0.0) {
       s.axis_index = i;
@@ -66,8 +68,10 @@ Pose forwardKinematics(const PrimitiveChain& chain, const double* c, const Pose&
   for (int k = 0; k < n; ++k) {
     const Primitive& s = chain[k];
     // X_W_joint = X_W_prev * X_prev_joint
-    X.p.noalias() += X.R * s.X_prev_joint.p;
-    if (!s.origin_rotation_is_identity) X.R = (X.R * s.X_prev_joint.R).eval();
+    if (!s.origin_is_identity) {
+      X.p.noalias() += X.R * s.X_prev_joint.p;
+      if (!s.origin_rotation_is_identity) X.R = (X.R * s.X_prev_joint.R).eval();
+    }
     if (s.type == MotionType::Revolute) {
       const double q = c[s.coordinate];
       if (s.axis_index >= 0) {
@@ -76,10 +80,27 @@ Pose forwardKinematics(const PrimitiveChain& chain, const double* c, const Pose&
         X.R = (X.R * rotationAbout(s.axis, q)).eval();
       }
     } else if (s.type == MotionType::Prismatic) {
-      X.p.noalias() += X.R * (s.axis * c[s.coordinate]);
+      if (s.axis_index >= 0)
+        X.p += (s.axis_sign * c[s.coordinate]) * X.R.col(s.axis_index);
+      else
+        X.p.noalias() += X.R * (s.axis * c[s.coordinate]);
     }
     data.X_W_frame[static_cast<std::size_t>(k)] = X;
   }
+  return X;
+}
+
+Pose forwardKinematicsIfChanged(const PrimitiveChain& chain, const double* c, const Pose& X_W_base, ChainData& data) {
+  const int n = chain.size();
+  bool same = data.evaluated && data.base_used.p == X_W_base.p && data.base_used.R == X_W_base.R;
+  for (int k = 0; same && k < n; ++k)
+    if (chain[k].coordinate >= 0) same = data.coordinate_used[static_cast<std::size_t>(k)] == c[chain[k].coordinate];
+  if (same) return n > 0 ? data.X_W_frame[static_cast<std::size_t>(n - 1)] : X_W_base;
+  const Pose X = forwardKinematics(chain, c, X_W_base, data);
+  for (int k = 0; k < n; ++k)
+    if (chain[k].coordinate >= 0) data.coordinate_used[static_cast<std::size_t>(k)] = c[chain[k].coordinate];
+  data.base_used = X_W_base;
+  data.evaluated = true;
   return X;
 }
 

@@ -38,8 +38,8 @@ void loopPoses(const Task& task, int feature, const RobotData& robot, const Eige
   const VirtualKinematicChain& f = task.features[static_cast<std::size_t>(feature)];
   const ObjectFrame& o1 = task.objects[static_cast<std::size_t>(f.o1)];
   const ObjectFrame& o2 = task.objects[static_cast<std::size_t>(f.o2)];
-  d.X_W_O1 = forwardKinematics(o1.chain, chiu.data(), linkPose(robot, o1.link), d.o1);
-  d.X_W_O2 = forwardKinematics(o2.chain, chiu.data(), linkPose(robot, o2.link), d.o2);
+  d.X_W_O1 = forwardKinematicsIfChanged(o1.chain, chiu.data(), linkPose(robot, o1.link), d.o1);
+  d.X_W_O2 = forwardKinematicsIfChanged(o2.chain, chiu.data(), linkPose(robot, o2.link), d.o2);
   d.X_W_O2_vkc = forwardKinematics(f.chain, d.chif.data(), d.X_W_O1, d.vkc);
 }
 

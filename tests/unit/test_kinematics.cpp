@@ -19,6 +19,30 @@ struct RobotCase {
 
 class KinematicsVsKdl : public ::testing::TestWithParam<RobotCase> {};
 
+// The rotation vector against an independent reference (Eigen's AngleAxis, exact in angle
+// and axis by construction): from 1e-12 rad through the small-angle series' bound
+// (sin th = 1e-3) to pi, about random axes, to a few ulps of the angle.
+TEST(RotationLog, EqualsAngleTimesAxisFromTinyAnglesToPi) {
+  std::mt19937 rng(4);
+  std::normal_distribution<double> g(0, 1);
+  std::vector<double> angles = {1e-12, 1e-9, 1e-6, 1e-4, 9.99e-4, 1e-3, 1.001e-3, 1e-2, 0.1, 1.0, 2.0, 3.0, M_PI - 1e-3, M_PI - 1e-7};
+  for (int k = 0; k < 200; ++k) angles.push_back(std::pow(10.0, -12.0 + 12.5 * k / 199.0));
+  for (const double th : angles) {
+    if (th >= M_PI) continue;
+    for (int trial = 0; trial < 5; ++trial) {
+      const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(th, axis).toRotationMatrix();
+      const Eigen::Vector3d w = rotationLog(R);
+      // R carries rounding of ~1e-16 per entry: the angle is recovered to that, absolutely
+      // (and relatively for small angles, where R - R^T carries it). Within 1e-6 of pi the
+      // axis comes from the symmetric part, good to about 2e-7 (measured; no loop error is
+      // ever near a half turn).
+      const double tol = M_PI - th < 1e-2 ? 1e-6 : 4e-16 * std::max(1.0, th) + 4e-16 * th;
+      EXPECT_LT((w - th * axis).norm(), std::max(tol, 1e-15 * th + 1e-30)) << "angle " << th;
+    }
+  }
+}
+
 TEST_P(KinematicsVsKdl, ForwardKinematicsAndJacobianEqualKdlOn1000RandomConfigurations) {
   const Robot robot = loadUrdf(sourceDir() + "/models/" + GetParam().file, "base_link", "flange");
   ASSERT_EQ(robot.numJoints(), GetParam().joints);

@@ -65,8 +65,14 @@ inline Eigen::Vector3d rotationLog(const Eigen::Matrix3d& R) {
   const Eigen::Vector3d w(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));  // 2 sin(th) axis
   const double cos_th = 0.5 * (R.trace() - 1.0);
   const double sin_th = 0.5 * w.norm();
+  // Small angles (every converging loop): th / (2 sin th) = asin(s) / (2 s) with s = sin th,
+  // = 1/2 (1 + s^2/6 + 3 s^4/40 + O(s^6)): below s = 1e-3 the remainder (5/112 s^6) is under
+  // 1e-19, so this is as exact as the atan2 below, without it.
+  if (cos_th > 0 && sin_th < 1e-3) {
+    const double s2 = sin_th * sin_th;
+    return 0.5 * (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0))) * w;
+  }
   const double th = std::atan2(sin_th, cos_th);
-  if (th < 1e-6) return 0.5 * (1.0 + th * th / 6.0) * w;  // th / (2 sin th) ~ 1/2 (1 + th^2/6)
   if (M_PI - th > 1e-6) return (th / (2.0 * sin_th)) * w;
   // Near pi: R ~ 2 a a^T - I; take the largest diagonal entry for the axis.
   const Eigen::Matrix3d S = 0.5 * (R + Eigen::Matrix3d::Identity());

@@ -37,6 +37,7 @@ struct Primitive {
   int axis_index = -1;      ///< 0, 1, 2 for an axis along a coordinate axis, -1 otherwise
   double axis_sign = 1.0;   ///< sign of that axis
   bool origin_rotation_is_identity = true;
+  bool origin_is_identity = true;  ///< X_prev_joint is the identity (rotation and translation)
 };
 
 /// The model: an immutable list of primitives. Build once (configuration time).
@@ -61,11 +62,15 @@ class PrimitiveChain {
   int num_coordinates_ = 0;
 };
 
-/// Workspace for a primitive chain: the pose of every frame after each segment.
+/// Workspace for a primitive chain: the pose of every frame after each segment, and the inputs
+/// they were computed from (for forwardKinematicsIfChanged).
 struct ChainData {
   std::vector<Pose> X_W_frame;  ///< X_W_frame[k]: frame after segment k, in w
+  std::vector<double> coordinate_used;  ///< c[coordinate of segment k] at the last evaluation
+  Pose base_used;                       ///< X_W_base at the last evaluation
+  bool evaluated = false;               ///< X_W_frame holds an evaluation
   explicit ChainData(const PrimitiveChain& chain)
-      : X_W_frame(static_cast<std::size_t>(chain.size())) {}
+      : X_W_frame(static_cast<std::size_t>(chain.size())), coordinate_used(static_cast<std::size_t>(chain.size()), 0.0) {}
   ChainData() = default;
 };
 
@@ -74,6 +79,12 @@ struct ChainData {
 /// (X_W_base itself for an empty chain).
 Pose forwardKinematics(const PrimitiveChain& chain, const double* c, const Pose& X_W_base,
                        ChainData& data);
+
+/// The same, skipped where the inputs (X_W_base and the chain's coordinates) equal, bit for
+/// bit, those of data's last evaluation: an object chain whose base link and uncertainty
+/// coordinates did not move (a plane on the world between the estimator's updates, a laser's
+/// mounting between two closures at the same q). Same result as forwardKinematics.
+Pose forwardKinematicsIfChanged(const PrimitiveChain& chain, const double* c, const Pose& X_W_base, ChainData& data);
 
 /// Adds sign * (Jacobian column of each moving segment 0..last) to column `coordinate` of J,
 /// for reference point p_W (expressed in w). Columns of J must exist for every coordinate.
