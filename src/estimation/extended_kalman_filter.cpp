@@ -87,7 +87,7 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
     }
     const auto h = H.row(i);
     const double r = sigma[i] * sigma[i];
-    ph_.noalias() = P_ * h.transpose();
+    ph_.noalias() = P_.lazyProduct(h.transpose());
     double s = h.dot(ph_) + r;
     double bias = 0.0;
     if (m.has_hessian) {  // Gaussian second-order filter: E[z] and var[z] to second order
@@ -135,7 +135,9 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
         P_(rr, c) += -k_[rr] * ph_[c] - ph_[rr] * k_[c] + s_lin * k_[rr] * k_[c];
     rep.nis += d2;
     ++rep.used;
-    if (!m.relinearized) information_.noalias() += (h.transpose() / r) * h;  // the reading's information
+    if (!m.relinearized)  // the reading's information h^T h / r
+      for (Eigen::Index c = 0; c < n; ++c)
+        for (Eigen::Index rr = 0; rr < n; ++rr) information_(rr, c) += h[rr] * h[c] / r;
   }
   // Observability monitor (bounded: one n x n eigen-decomposition every observability_check).
   if (!m.relinearized && ++updates_since_check_ >= opt_.observability_check) {

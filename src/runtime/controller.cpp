@@ -172,12 +172,12 @@ void Controller::consistency(CycleStatus& st) {
     chif_unwarmed_[k] = L.chif;
     bool warmed = false;
     if (move_q && mq_valid_[k]) {
-      dchif_.noalias() = L.Mq * dq_;
+      dchif_.noalias() = L.Mq.lazyProduct(dq_);  // coefficient-based: 6 x n
       L.chif += dchif_;
       warmed = true;
     }
     if (move_u && mu_valid_[k]) {
-      dchif_.noalias() = L.Mu * dchiu_;
+      dchif_.noalias() = L.Mu.lazyProduct(dchiu_);
       L.chif += dchif_;
       warmed = true;
     }

@@ -118,16 +118,16 @@ bool VelocitySolver::solveWellConditioned(Level& L, double eps, double tol2) {
   L.coef = L.r;
   forwardSubstitute(L.C, L.coef);
   backwardSubstitute(L.C, L.coef);
-  dx_.noalias() = L.Atil.transpose() * L.coef;
+  dx_.noalias() = L.Atil.transpose().lazyProduct(L.coef);
   x_ += dx_;
   // The level's residual after its own solution (lower levels cannot change it).
   L.r = L.bhat;
-  L.r.noalias() -= L.Ahat * x_;
+  L.r.noalias() -= L.Ahat.lazyProduct(x_);
   // N -= A~^+ A~ = (L^-1 A~)^T (L^-1 A~): only if a lower level follows.
   if (&L != &levels_.back()) {
     L.UtA = L.Atil;
     forwardSubstitute(L.C, L.UtA);
-    L.tmp.noalias() = L.UtA.transpose() * L.UtA;
+    L.tmp.noalias() = L.UtA.transpose().lazyProduct(L.UtA);
     N_ -= L.tmp;
   }
   (void)m;
@@ -148,6 +148,8 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
   const double eps = opt_.damping_threshold, lmax2 = opt_.max_damping * opt_.max_damping;
   const double tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
 
+  // Products are coefficient-based (lazyProduct): at these sizes (m <= ~10, n <= ~10) Eigen's
+  // blocked GEMM/GEMV kernels cost more in set-up than the arithmetic.
   for (std::size_t k = 0; k < levels_.size(); ++k) {
     Level& L = levels_[k];
     const int m = static_cast<int>(L.rows.size());
@@ -160,10 +162,10 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
     if (first)
       L.Atil = L.Ahat;
     else
-      L.Atil.noalias() = L.Ahat * N_;
+      L.Atil.noalias() = L.Ahat.lazyProduct(N_);
     L.r = L.bhat;
-    L.r.noalias() -= L.Ahat * x_;
-    L.G.noalias() = L.Atil * L.Atil.transpose();
+    L.r.noalias() -= L.Ahat.lazyProduct(x_);
+    L.G.noalias() = L.Atil.lazyProduct(L.Atil.transpose());
     if (opt_.cholesky_fast_path && m > 0 && m <= dof && solveWellConditioned(L, eps, tol2)) {
       // sigma_min is known only to exceed the threshold: report the threshold (a bound).
       rep.sigma_min = std::min(rep.sigma_min, eps);
@@ -201,7 +203,7 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
     // the `meaningful` largest, and above the rank tolerance (absolute, and relative to the
     // rounding noise of the eigenvalues of G, about eps * |G|).
     const double zero2 = std::max(tol2, 64.0 * std::numeric_limits<double>::epsilon() * std::max(ev[m - 1], 0.0));
-    L.Utr.noalias() = U.transpose() * L.r;
+    L.Utr.noalias() = U.transpose().lazyProduct(L.r);
     int rank = 0;
     for (int i = 0; i < m; ++i) {
       const double s2 = (i >= m - meaningful && ev[i] > zero2) ? ev[i] : 0.0;
@@ -209,13 +211,13 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
       const double d = s2 + lambda2;
       L.coef[i] = (s2 > 0 && d > 0) ? L.Utr[i] / d : 0.0;
     }
-    L.UtA.noalias() = U.transpose() * L.Atil;  // rows: u_i^T A~
-    dx_.noalias() = L.UtA.transpose() * L.coef;
+    L.UtA.noalias() = U.transpose().lazyProduct(L.Atil);  // rows: u_i^T A~
+    dx_.noalias() = L.UtA.transpose().lazyProduct(L.coef);
     x_ += dx_;
 
     // The level's residual after its own solution (lower levels cannot change it).
     L.r = L.bhat;
-    L.r.noalias() -= L.Ahat * x_;
+    L.r.noalias() -= L.Ahat.lazyProduct(x_);
     if (L.r.cwiseAbs().maxCoeff() > opt_.residual_tolerance) {
       rep.level_not_achieved = true;
       if (rep.worst_level == 0) rep.worst_level = L.priority;
@@ -228,7 +230,7 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
         if (s2 > 0) L.UtA.row(i) /= std::sqrt(s2);
         else L.UtA.row(i).setZero();
       }
-      L.tmp.noalias() = L.UtA.transpose() * L.UtA;
+      L.tmp.noalias() = L.UtA.transpose().lazyProduct(L.UtA);
       N_ -= L.tmp;
       dof -= rank;
     }
