@@ -58,4 +58,10 @@ measurements:              # eq. (13), (28): the laser distances, Gaussian noise
   - {name: z1, of: a.z, sigma: 0.0005, min_range: 0.05, max_range: 2.0}
   - {name: z2, of: b.z, sigma: 0.0005, min_range: 0.05, max_range: 2.0}
 
+# The start-up batch (docs/estimation.md): Gauss-Newton passes over the readings of the first
+# second, each re-linearised at the latest estimate, hand the filter its mean and covariance;
+# from there the EKF carries on. Without it the filter is overconfident after the strongly
+# non-linear start (average NEES far outside its band in the Monte-Carlo runs).
+estimator: {startup_batch: 1000, startup_batch_per_cycle: 100}
+
 simulation: {dt: 0.001, duration: 16, seed: 1}

@@ -11,6 +11,7 @@ add_library(itasc
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp
   runtime/controller.cpp
+  runtime/startup_batch.cpp
   io/task_file.cpp
   sim/laser.cpp
   sim/simulator.cpp

@@ -46,6 +46,18 @@ void ExtendedKalmanFilter::reset(const Eigen::VectorXd& mean, const Eigen::Matri
     throw std::invalid_argument("ExtendedKalmanFilter: initial covariance must be positive definite");
 }
 
+bool ExtendedKalmanFilter::restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
+  if (mean.size() != x_.size() || covariance.rows() != P_.rows() || covariance.cols() != P_.cols()) return false;
+  if (!mean.allFinite() || !covariance.allFinite()) return false;
+  llt_.compute(covariance);
+  if (llt_.info() != Eigen::Success) return false;
+  x_ = mean;
+  P_ = covariance;
+  x_prior_ = mean;
+  P_prior_ = covariance;
+  return true;
+}
+
 void ExtendedKalmanFilter::predict(double dt, const Eigen::VectorXd& velocity) {
   if (!(dt > 0) || !std::isfinite(dt)) return;
   if (dt != last_dt_) {  // Lambda_ii = sqrt(lambda^(dt / T)), cached for a fixed cycle time

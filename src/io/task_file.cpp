@@ -564,7 +564,8 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
   if (top.has("estimator")) {
     const Node e = top["estimator"];
     e.allowKeys({"gate", "fading_period", "second_order", "second_order_threshold", "second_order_recheck", "iterations",
-                 "lockout", "observability_window", "observability_check", "observability_threshold"});
+                 "lockout", "observability_window", "observability_check", "observability_threshold", "startup_batch",
+                 "startup_batch_per_cycle"});
     task.estimator.observability_window = e.positive("observability_window", task.estimator.observability_window);
     task.estimator.observability_threshold = e.positive("observability_threshold", task.estimator.observability_threshold);
     if (e.has("observability_check")) {
@@ -576,6 +577,20 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
       const long l = e["lockout"].toInt();
       if (l < 1 || l > 100000000) e["lockout"].fail("must be from 1 to 1e8 readings");
       task.estimator.lockout = static_cast<int>(l);
+    }
+    if (e.has("startup_batch")) {
+      const long b = e["startup_batch"].toInt();
+      if (b < 0 || b > 1000000) e["startup_batch"].fail("must be from 0 (off) to 1000000 cycles");
+      task.estimator.startup_batch = static_cast<int>(b);
+      for (const auto& u : task.uncertainty)  // the batch estimates static parameters
+        if (b > 0 && u.estimated && (u.model != UncertaintyModel::Constant || task.fadingFactor(u.fading_group) != 1.0))
+          e["startup_batch"].fail("needs every estimated coordinate constant and without fading; '" + u.name + "' is " +
+                                  (u.model != UncertaintyModel::Constant ? "not constant" : "in a fading group"));
+    }
+    if (e.has("startup_batch_per_cycle")) {
+      const long b = e["startup_batch_per_cycle"].toInt();
+      if (b < 2 || b > 1000000) e["startup_batch_per_cycle"].fail("must be from 2 to 1000000 stored cycles");
+      task.estimator.startup_batch_per_cycle = static_cast<int>(b);
     }
     if (e.has("iterations")) {
       const long it = e["iterations"].toInt();

@@ -107,6 +107,19 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
     } catch (const std::invalid_argument& e) {
       throw ConfigError("task '" + task_.name + "': estimator: " + e.what());
     }
+    if (task_.estimator.startup_batch > 0) {
+      for (int k = 0; k < ne; ++k) {
+        const auto& u = task_.uncertainty[static_cast<std::size_t>(est_[static_cast<std::size_t>(k)])];
+        if (u.model != UncertaintyModel::Constant || fading[k] != 1.0)
+          throw ConfigError("task '" + task_.name + "': estimator.startup_batch: uncertainty coordinate '" + u.name +
+                            "' is not constant without fading (the batch estimates static parameters)");
+      }
+      if (task_.estimator.startup_batch_per_cycle < 2)
+        throw ConfigError("task '" + task_.name + "': estimator.startup_batch_per_cycle must be at least 2");
+      batch_ = std::make_unique<StartupBatch>(task_, est_, task_.estimator.startup_batch,
+                                              task_.estimator.startup_batch_per_cycle, task_.estimator.gate);
+      batch_->start(mean, P, chiu_);
+    }
   }
 
   // Initial consistency from the features' initial guesses, with a generous iteration cap
@@ -149,6 +162,7 @@ bool Controller::resetEstimate(const Eigen::VectorXd& mean, const Eigen::MatrixX
   chiu_consistent_ = chiu_;
   jacobians_fresh_ = false;
   mq_valid_.assign(loops_.size(), 0);  // M_q, M_u were of other chi_f
+  if (batch_) batch_->start(mean, covariance, chiu_);
   return closed;
 }
 
@@ -337,6 +351,14 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
   if (estimator_) {
     st.estimator.loop_failed = isFailure(st.worst_loop);
     correct(z, st);
+    if (batch_ && batch_->active()) {  // the start-up batch: store this cycle, work on the pass
+      batch_->record(q_now_, meas_.z, meas_.valid, loops_);
+      if (batch_->work() && estimator_->restart(batch_->mean(), batch_->covariance())) {
+        for (std::size_t k = 0; k < est_.size(); ++k) chiu_[est_[k]] = estimator_->mean()[static_cast<Eigen::Index>(k)];
+        jacobians_fresh_ = false;  // a jump of chi_u, not the update's small change
+        st.estimator.startup_batch = true;
+      }
+    }
     consistency(st);
     jacobians(st);
   }

@@ -36,6 +36,7 @@ struct EstimatorReport {
   int gated = 0;             ///< rejected by the Mahalanobis gate (outliers)
   bool update_rejected = false;  ///< P would not stay finite and positive definite: update undone
   bool loop_failed = false;      ///< the consistency step failed before or after the update
+  bool startup_batch = false;    ///< a start-up batch pass ended: its result replaced the estimate
   int lockout_recoveries = 0;    ///< readings accepted after gate lock-out, with P inflated
   /// Observability monitor: bit k set if state k takes part (|component| > 0.3) in a direction
   /// of the state space about which the readings of the last `observability_window` seconds
@@ -97,6 +98,12 @@ struct EstimatorOptions {
   /// Iterations of the measurement update while the second-order terms matter (iterated
   /// EKF: re-linearise through the loops at the updated estimate); 1: a plain update.
   int iterations = 3;
+  /// Start-up batch (runtime/startup_batch.hpp): Gauss-Newton passes over the readings of the
+  /// first `startup_batch` cycles, each re-linearised at the latest estimate, whose results
+  /// replace the filter's mean and covariance; 0: off. A pass handles at most
+  /// `startup_batch_per_cycle` stored cycles per control cycle (bounded work).
+  int startup_batch = 0;
+  int startup_batch_per_cycle = 100;
 };
 
 class Estimator {
@@ -135,6 +142,9 @@ class ExtendedKalmanFilter final : public Estimator {
   const Eigen::VectorXd& mean() const override { return x_; }
   const Eigen::MatrixXd& covariance() const override { return P_; }
   void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
+  /// The same in the cycle (no allocation, no exception): false, and the state kept, if the
+  /// covariance is not finite and positive definite or a size differs.
+  bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance);
   const EstimatorOptions& options() const { return opt_; }
 
  private:

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "itasc/estimation/estimator.hpp"
+#include "itasc/runtime/startup_batch.hpp"
 #include "itasc/solver/velocity_solver.hpp"
 #include "itasc/task/loop_closure.hpp"
 
@@ -69,6 +70,8 @@ class Controller {
   /// The linearisation of the measurements used by the last correct(): zhat, H and, when the
   /// second-order terms were due, the Hessians (for tests and diagnostics).
   const LinearizedMeasurements& linearization() const { return meas_; }
+  /// The start-up batch, if the task configures one (estimator.startup_batch > 0).
+  const StartupBatch* startupBatch() const { return batch_.get(); }
   /// chi_u indices of the estimator's states.
   const std::vector<int>& estimatedIndices() const { return est_; }
 
@@ -84,6 +87,7 @@ class Controller {
   // Estimator interface through estimator().
   std::unique_ptr<ExtendedKalmanFilter> estimator_;
   std::unique_ptr<VelocitySolver> solver_;
+  std::unique_ptr<StartupBatch> batch_;  // the start-up batch, if configured
   Eigen::VectorXd chiu_, chiu_dot_, dq_, y_, yd_, b_, no_z_;
   Eigen::MatrixXd A_;
   std::vector<int> est_;  // chi_u index of each estimator state
