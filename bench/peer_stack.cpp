@@ -53,6 +53,7 @@ PeerStack::PeerStack(const Task& t)
   utb_.setZero(std::min(m, n_));
   x_.setZero(n_);
   dq_.setZero(n_);
+  dq_last_.setZero(n_);
   q_prev_ = task_.q0;
   chiu_ = task_.uncertaintyValues();
   chiu_before_ = chiu_;
@@ -266,7 +267,10 @@ bool PeerStack::wellConditioned(const Eigen::JacobiSVD<Eigen::MatrixXd>& s) cons
 }
 
 void PeerStack::reset(const CycleState& s) {
-  for (std::size_t f = 0; f < loops_.size(); ++f) loops_[f].chif = s.chif[f];
+  for (std::size_t f = 0; f < loops_.size(); ++f) {
+    loops_[f].chif = s.chif[f];
+    loops_[f].remainder_valid = false;
+  }
   if (filter_) setEstimate(s.mean, s.P);
   first_ = true;
 }
@@ -309,14 +313,31 @@ bool PeerStack::cycle(double t, const Eigen::VectorXd& q, const Eigen::VectorXd&
     return false;
   }
   robotKinematics(q);
+  bool warm = false;
+  double a = 0.0;  // as itasc: the last remainder, scaled by (dq / dq_last)^2, for a similar motion
   if (!first_) {  // warm start: chi_f += M_q dq (eq. 20)
     dq_ = q - q_prev_;
-    for (Loop& L : loops_) L.chif += L.Mq * dq_;
+    const double d2 = dq_last_.squaredNorm();
+    a = d2 > 0 ? dq_.dot(dq_last_) / d2 : 0.0;
+    for (Loop& L : loops_) {
+      L.chif_before = L.chif;
+      L.chif += L.Mq * dq_;
+      if (L.remainder_valid && a > 0.5 && a < 2.0) L.chif += (a * a) * L.remainder;
+    }
+    warm = true;
   }
   first_ = false;
   q_prev_ = q;
   bool ok = true;
-  for (Loop& L : loops_) ok = consistency(L) && jacobians(L, !filter_) && ok;  // as itasc: M_q after the update
+  for (Loop& L : loops_) {
+    const bool closed = consistency(L);
+    if (warm) {
+      L.remainder_valid = closed;
+      if (closed) L.remainder = L.chif - L.chif_before - L.Mq * dq_;
+    }
+    ok = closed && jacobians(L, !filter_) && ok;  // as itasc: M_q after the update
+  }
+  if (warm) dq_last_ = dq_;
   if (ok && filter_) {
     chiu_before_ = chiu_;
     correct(z);

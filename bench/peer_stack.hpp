@@ -152,6 +152,8 @@ struct Loop {
   KdlChain *ch1 = nullptr, *ch2 = nullptr;
   std::unique_ptr<KdlChain> vkc;
   Vector6 chif = Vector6::Zero(), e = Vector6::Zero();
+  Vector6 chif_before = Vector6::Zero(), remainder = Vector6::Zero();  // the q warm start's second-order remainder
+  bool remainder_valid = false;
   KDL::Frame X_W_O1, X_W_O2, X_W_O2v;
   Eigen::MatrixXd Jvkc, Jq, Ju, Mq, Mu;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd;
@@ -226,7 +228,7 @@ class PeerStack {
   KDL::Jacobian Jtmp_;
   // solver
   Eigen::MatrixXd A_, Ahat_;
-  Eigen::VectorXd b_, bhat_, sw_, inv_sqrt_wq_, vmax_, utb_, x_, chiu_, q_prev_, dq_, chiu_before_, dchiu_;
+  Eigen::VectorXd b_, bhat_, sw_, inv_sqrt_wq_, vmax_, utb_, x_, chiu_, q_prev_, dq_, dq_last_, chiu_before_, dchiu_;
   Eigen::JacobiSVD<Eigen::MatrixXd> svdA_;
   // estimator
   std::unique_ptr<BFL::Gaussian> prior_;

@@ -41,6 +41,8 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
   for (int f = 0; f < task_.numFeatures(); ++f) loops_.emplace_back(task_, f);
   loop_status_.assign(loops_.size(), LoopStatus::Converged);
   chif_unwarmed_.assign(loops_.size(), Vector6::Zero());
+  q_remainder_.assign(loops_.size(), Vector6::Zero());
+  q_remainder_valid_.assign(loops_.size(), 0);
   mu_valid_.assign(loops_.size(), 0);
   mq_valid_.assign(loops_.size(), 0);
   chiu_ = task_.uncertaintyValues();
@@ -54,6 +56,7 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
   q_now_ = task_.q0;
   q_consistent_ = task_.q0;
   dq_.setZero(n);
+  dq_last_.setZero(n);
   y_.setZero(m);
   yd_.setZero(m);
   b_.setZero(m);
@@ -162,6 +165,7 @@ bool Controller::resetEstimate(const Eigen::VectorXd& mean, const Eigen::MatrixX
   chiu_consistent_ = chiu_;
   jacobians_fresh_ = false;
   mq_valid_.assign(loops_.size(), 0);  // M_q, M_u were of other chi_f
+  q_remainder_valid_.assign(loops_.size(), 0);
   if (batch_) batch_->start(mean, covariance, chiu_);
   return closed;
 }
@@ -189,6 +193,14 @@ void Controller::consistency(CycleStatus& st) {
       dchif_.noalias() = L.Mq.lazyProduct(dq_);  // coefficient-based: 6 x n
       L.chif += dchif_;
       warmed = true;
+      // The second-order remainder 1/2 dq^T (d2 chi_f / dq2) dq changes little from one cycle
+      // to the next: add the last q-only warm start's correction, scaled by (dq / dq_last)^2
+      // along dq_last (only for a similar motion), so Gauss-Newton starts O(|dq|^3) away.
+      if (!move_u && q_remainder_valid_[k]) {
+        const double d2 = dq_last_.squaredNorm();
+        const double a = d2 > 0 ? dq_.dot(dq_last_) / d2 : 0.0;
+        if (a > 0.5 && a < 2.0) L.chif += (a * a) * q_remainder_[k];
+      }
     }
     if (move_u && mu_valid_[k]) {
       dchif_.noalias() = L.Mu.lazyProduct(dchiu_);
@@ -200,12 +212,18 @@ void Controller::consistency(CycleStatus& st) {
       L.chif = chif_unwarmed_[k];
       s = makeConsistent(task_, f, robot_data_, chiu_, L);
     }
+    if (move_q && !move_u) {  // the remainder of this q-only warm start, for the next one
+      const bool ok = warmed && !isFailure(s);
+      if (ok) q_remainder_[k] = L.chif - chif_unwarmed_[k] - L.Mq.lazyProduct(dq_);
+      q_remainder_valid_[k] = ok;
+    }
     loop_status_[k] = s;
     if (severity(s) > severity(st.worst_loop)) {
       st.worst_loop = s;
       st.worst_loop_feature = f;
     }
   }
+  if (move_q && !move_u) dq_last_ = dq_;
   q_consistent_ = q_now_;
   chiu_consistent_ = chiu_;
   jacobians_fresh_ = false;

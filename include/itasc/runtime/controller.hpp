@@ -108,6 +108,9 @@ class Controller {
   std::vector<char> mu_valid_;               // per loop: its last Jacobians did not fail (M_u current)
   std::vector<char> mq_valid_;               // per loop: the same for M_q (computed by LoopParts::All only)
   std::vector<Vector6> chif_unwarmed_;       // per loop: chi_f before the warm start
+  std::vector<Vector6> q_remainder_;         // per loop: chi_f - (chi_f before + M_q dq) of the last q-only warm start
+  std::vector<char> q_remainder_valid_;
+  Eigen::VectorXd dq_last_;                  // dq of that warm start
   double t_prev_ = 0.0, t_now_ = 0.0;
   bool first_ = true;
 };
