@@ -7,7 +7,7 @@
 namespace itasc {
 
 StartupBatch::StartupBatch(const Task& task, std::vector<int> estimated, int samples, int per_cycle, double gate)
-    : task_(task), est_(std::move(estimated)), samples_(samples), per_cycle_(per_cycle), gate_(gate), rd_(task.robot) {
+    : task_(task), est_(std::move(estimated)), samples_(samples), per_cycle_(per_cycle), gate_(gate), rd_(task_.robot) {
   // The last pass starts with `samples` stored and gains one per cycle while it works through
   // per_cycle: it catches up within samples / (per_cycle - 1) cycles.
   capacity_ = samples_ + samples_ / std::max(per_cycle_ - 1, 1) + 2;

@@ -68,7 +68,7 @@ class StartupBatch {
   void process(int k);
   bool finishPass();
 
-  const Task& task_;  // the Controller's copy, which outlives this
+  Task task_;  // a copy: the batch stays valid whatever happens to its owner
   std::vector<int> est_;
   int samples_ = 0, per_cycle_ = 0, capacity_ = 0;
   double gate_ = 16.0;
