@@ -31,7 +31,6 @@ StartupBatch::StartupBatch(const Task& task, std::vector<int> estimated, int sam
   Lambda_.setZero(ne, ne);
   P_.setZero(ne, ne);
   P_gate_.setZero(ne, ne);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(ne);
 }
 
 void StartupBatch::start(const Eigen::VectorXd& prior_mean, const Eigen::MatrixXd& prior_covariance,
