@@ -37,13 +37,10 @@ ExtendedKalmanFilter::ExtendedKalmanFilter(const Eigen::VectorXd& mean, const Ei
 }
 
 void ExtendedKalmanFilter::reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
-  x_ = mean;
-  P_ = covariance;
-  x_prior_ = mean;
-  P_prior_ = covariance;
-  llt_.compute(P_);
-  if (llt_.info() != Eigen::Success || !P_.allFinite())
-    throw std::invalid_argument("ExtendedKalmanFilter: initial covariance must be positive definite");
+  x_.resize(mean.size());  // configuration time: the sizes are set here
+  P_.resize(covariance.rows(), covariance.cols());
+  if (!restart(mean, covariance))
+    throw std::invalid_argument("ExtendedKalmanFilter: the initial mean must be finite and the covariance positive definite");
 }
 
 bool ExtendedKalmanFilter::restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {

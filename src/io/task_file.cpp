@@ -582,16 +582,14 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
       const long b = e["startup_batch"].toInt();
       if (b < 0 || b > 1000000) e["startup_batch"].fail("must be from 0 (off) to 1000000 cycles");
       task.estimator.startup_batch = static_cast<int>(b);
-      for (const auto& u : task.uncertainty)  // the batch estimates static parameters
-        if (b > 0 && u.estimated && (u.model != UncertaintyModel::Constant || task.fadingFactor(u.fading_group) != 1.0))
-          e["startup_batch"].fail("needs every estimated coordinate constant and without fading; '" + u.name + "' is " +
-                                  (u.model != UncertaintyModel::Constant ? "not constant" : "in a fading group"));
     }
     if (e.has("startup_batch_per_cycle")) {
       const long b = e["startup_batch_per_cycle"].toInt();
       if (b < 2 || b > 1000000) e["startup_batch_per_cycle"].fail("must be from 2 to 1000000 stored cycles");
       task.estimator.startup_batch_per_cycle = static_cast<int>(b);
     }
+    if (e.has("startup_batch"))
+      if (const std::string why = startupBatchProblem(task); !why.empty()) e["startup_batch"].fail(why);
     if (e.has("iterations")) {
       const long it = e["iterations"].toInt();
       if (it < 1 || it > 20) e["iterations"].fail("must be from 1 to 20");

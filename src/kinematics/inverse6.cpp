@@ -51,11 +51,11 @@ bool invert3(const Eigen::Matrix3d& M, Eigen::Matrix3d& inv, double min_volume) 
 }  // namespace
 
 bool invert6ByAngularBlock(const Matrix6& J, const std::array<int, 3>& rot, Matrix6& inv, double min_volume) {
-  std::array<int, 3> lin{};
+  std::array<int, 3> lin{};  // the other columns: exactly three if rot names three distinct ones
   int n = 0;
-  for (int c = 0; c < 6 && n <= 3; ++c)
+  for (int c = 0; c < 6; ++c)
     if (c != rot[0] && c != rot[1] && c != rot[2]) {
-      if (n == 3) return false;  // rot not three distinct columns
+      if (n == 3) return false;
       lin[static_cast<std::size_t>(n++)] = c;
     }
   if (n != 3) return false;

@@ -110,15 +110,7 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
     } catch (const std::invalid_argument& e) {
       throw ConfigError("task '" + task_.name + "': estimator: " + e.what());
     }
-    if (task_.estimator.startup_batch > 0) {
-      for (int k = 0; k < ne; ++k) {
-        const auto& u = task_.uncertainty[static_cast<std::size_t>(est_[static_cast<std::size_t>(k)])];
-        if (u.model != UncertaintyModel::Constant || fading[k] != 1.0)
-          throw ConfigError("task '" + task_.name + "': estimator.startup_batch: uncertainty coordinate '" + u.name +
-                            "' is not constant without fading (the batch estimates static parameters)");
-      }
-      if (task_.estimator.startup_batch_per_cycle < 2)
-        throw ConfigError("task '" + task_.name + "': estimator.startup_batch_per_cycle must be at least 2");
+    if (task_.estimator.startup_batch > 0) {  // validateTask checked startupBatchProblem
       batch_ = std::make_unique<StartupBatch>(task_, est_, task_.estimator.startup_batch,
                                               task_.estimator.startup_batch_per_cycle, task_.estimator.gate);
       batch_->start(mean, P, chiu_);
@@ -190,8 +182,8 @@ void Controller::consistency(CycleStatus& st) {
     chif_unwarmed_[k] = L.chif;
     bool warmed = false;
     if (move_q && mq_valid_[k]) {
-      dchif_.noalias() = L.Mq.lazyProduct(dq_);  // coefficient-based: 6 x n
-      L.chif += dchif_;
+      dchif_q_.noalias() = L.Mq.lazyProduct(dq_);  // coefficient-based: 6 x n
+      L.chif += dchif_q_;
       warmed = true;
       // The second-order remainder 1/2 dq^T (d2 chi_f / dq2) dq changes little from one cycle
       // to the next: add the last q-only warm start's correction, scaled by (dq / dq_last)^2
@@ -214,7 +206,7 @@ void Controller::consistency(CycleStatus& st) {
     }
     if (move_q && !move_u) {  // the remainder of this q-only warm start, for the next one
       const bool ok = warmed && !isFailure(s);
-      if (ok) q_remainder_[k] = L.chif - chif_unwarmed_[k] - L.Mq.lazyProduct(dq_);
+      if (ok) q_remainder_[k] = L.chif - chif_unwarmed_[k] - dchif_q_;
       q_remainder_valid_[k] = ok;
     }
     loop_status_[k] = s;

@@ -107,7 +107,6 @@ bool VelocitySolver::solveWellConditioned(Level& L, double eps, double tol2) {
   // G: trace(G) >= lambda_max bounds the Jacobi path's zero2 from above), then every
   // eigenvalue of G exceeds t^2: no damping (lambda = 0) and full rank, so the Jacobi path
   // would compute x += A~^T G^-1 r and N -= A~^T G^-1 A~ exactly; here by Cholesky, G = L L^T.
-  const Eigen::Index m = L.G.rows();
   const double t2 = std::max({eps * eps, tol2, 64.0 * std::numeric_limits<double>::epsilon() * L.G.trace()});
   L.C = L.G;
   L.C.diagonal().array() -= t2;
@@ -130,7 +129,6 @@ bool VelocitySolver::solveWellConditioned(Level& L, double eps, double tol2) {
     L.tmp.noalias() = L.UtA.transpose().lazyProduct(L.UtA);
     N_ -= L.tmp;
   }
-  (void)m;
   return true;
 }
 

@@ -53,6 +53,16 @@ Eigen::VectorXd Task::trueUncertaintyValues() const {
   return v;
 }
 
+std::string startupBatchProblem(const Task& t) {
+  if (t.estimator.startup_batch <= 0) return "";
+  if (t.estimator.startup_batch_per_cycle < 2) return "startup_batch_per_cycle must be at least 2";
+  for (const auto& u : t.uncertainty)
+    if (u.estimated && (u.model != UncertaintyModel::Constant || t.fadingFactor(u.fading_group) != 1.0))
+      return "needs every estimated coordinate constant and without fading; '" + u.name + "' is " +
+             (u.model != UncertaintyModel::Constant ? "not constant" : "in a fading group");
+  return "";
+}
+
 void validateTask(const Task& t) {
   auto fail = [&](const std::string& what) { throw ConfigError("task '" + t.name + "': " + what); };
   if (t.q0.size() != t.numJoints())
@@ -70,6 +80,7 @@ void validateTask(const Task& t) {
     if (!std::isfinite(u.value)) fail("uncertainty coordinate '" + u.name + "' has no finite value");
     if (u.estimated && !(u.sigma > 0)) fail("estimated uncertainty coordinate '" + u.name + "' needs sigma > 0");
   }
+  if (const std::string why = startupBatchProblem(t); !why.empty()) fail("estimator.startup_batch: " + why);
   for (const auto& o : t.objects)
     if (o.chain.numCoordinates() > t.numUncertain()) fail("object '" + o.name + "' uses an unknown uncertainty coordinate");
   for (const auto& f : t.features) {

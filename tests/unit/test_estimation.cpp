@@ -172,13 +172,10 @@ TEST(ExtendedKalmanFilter, PredictAndCorrectAllocateNothing) {
   EXPECT_EQ(guard.count(), 0u);
 }
 
-TEST(EstimationCycle, ControllerStepWithSecondOrderIteratedUpdatesAllocatesNothing) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
-  tf.task.estimator.second_order = EstimatorOptions::SecondOrder::On;
-  Simulator sim(tf.task, tf.simulation);
-  Controller& c = sim.controller();
-  Eigen::VectorXd q = tf.task.q0, qdot(tf.task.numJoints());
-  Eigen::VectorXd z(2);
+// Heap allocations in 300 cycles of `c` (after a first one) along its own commands, with two
+// fixed readings.
+std::size_t allocationsIn300Cycles(Controller& c, Eigen::VectorXd q) {
+  Eigen::VectorXd qdot(q.size()), z(2);
   z << 0.31, 0.37;
   (void)c.step(0.0, q, z, qdot);
   AllocationGuard guard;
@@ -187,7 +184,14 @@ TEST(EstimationCycle, ControllerStepWithSecondOrderIteratedUpdatesAllocatesNothi
     q += 1e-3 * qdot;
   }
   guard.release();
-  EXPECT_EQ(guard.count(), 0u);
+  return guard.count();
+}
+
+TEST(EstimationCycle, ControllerStepWithSecondOrderIteratedUpdatesAllocatesNothing) {
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  tf.task.estimator.second_order = EstimatorOptions::SecondOrder::On;
+  Controller c(tf.task);
+  EXPECT_EQ(allocationsIn300Cycles(c, tf.task.q0), 0u);
 }
 
 // The start-up batch inside the cycle allocates nothing either (storing readings, passes
@@ -196,22 +200,29 @@ TEST(EstimationCycle, ControllerStepWithTheStartupBatchAllocatesNothing) {
   TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_no_fading.yaml");
   tf.task.estimator.startup_batch = 200;
   tf.task.estimator.startup_batch_per_cycle = 50;
-  Simulator sim(tf.task, tf.simulation);
-  Controller& c = sim.controller();
+  Controller c(tf.task);
   ASSERT_NE(c.startupBatch(), nullptr);
-  Eigen::VectorXd q = tf.task.q0, qdot(tf.task.numJoints());
-  Eigen::VectorXd z(2);
-  z << 0.31, 0.37;
-  (void)c.step(0.0, q, z, qdot);
-  AllocationGuard guard;
-  for (int k = 1; k <= 300; ++k) {
-    (void)c.step(k * 1e-3, q, z, qdot);
-    q += 1e-3 * qdot;
-  }
-  guard.release();
-  EXPECT_EQ(guard.count(), 0u);
+  EXPECT_EQ(allocationsIn300Cycles(c, tf.task.q0), 0u);
   EXPECT_FALSE(c.startupBatch()->active());
   EXPECT_GT(c.startupBatch()->passes(), 10);
+}
+
+// A hand-built task gets the task file's rule (startupBatchProblem) from the Controller.
+TEST(StartupBatch, ControllerRefusesCoordinatesThatAreNotStatic) {
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");  // fading 1.1, 1.12
+  tf.task.estimator.startup_batch = 100;
+  try {
+    Controller c(tf.task);
+    ADD_FAILURE() << "no error for a start-up batch with fading";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("estimator.startup_batch: needs every estimated coordinate constant and "
+                                         "without fading; 'h_a' is in a fading group"),
+              std::string::npos)
+        << e.what();
+  }
+  tf.task.fading_groups.clear();
+  tf.task.estimator.startup_batch_per_cycle = 1;
+  EXPECT_THROW(Controller{tf.task}, ConfigError);
 }
 
 // The start-up batch against an independent reference: the MAP of chi_u given the prior and

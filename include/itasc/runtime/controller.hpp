@@ -101,7 +101,7 @@ class Controller {
   /// Predictions and H at the current loops (rows of M_u), into `zhat`, `H`.
   void linearize(const std::vector<LoopData>& loops, Eigen::VectorXd* zhat, Eigen::MatrixXd& H) const;
   void hessians();
-  Vector6 dchif_;
+  Vector6 dchif_, dchif_q_;  // a warm start's step; its M_q dq part
   Eigen::VectorXd chiu_consistent_, dchiu_;  // chi_u of the last consistency step; its change since
   bool jacobians_fresh_ = false;             // Jacobians ran since that consistency step (M_u at it)
   Eigen::VectorXd q_now_, q_consistent_;     // q of this cycle; q of the last consistency step

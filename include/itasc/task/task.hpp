@@ -121,4 +121,10 @@ struct Task {
 /// ConfigError naming the offending item.
 void validateTask(const Task& task);
 
+/// What makes the task's start-up batch (estimator.startup_batch > 0) impossible, or "" if
+/// nothing: it estimates static parameters, so every estimated coordinate must be constant and
+/// without fading; and a pass needs at least 2 stored cycles per control cycle to catch up.
+/// Checked by validateTask and, with the line, by the task file.
+std::string startupBatchProblem(const Task& task);
+
 }  // namespace itasc
