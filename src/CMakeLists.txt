@@ -7,6 +7,7 @@ add_library(itasc
   task/virtual_kinematic_chain.cpp
   task/task.cpp
   task/loop_closure.cpp
+  task/laser_closure.cpp
   solver/velocity_solver.cpp
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp

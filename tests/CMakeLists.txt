@@ -6,6 +6,7 @@ add_executable(itasc_tests
   unit/test_kinematics.cpp
   unit/test_urdf_errors.cpp
   unit/test_loop_closure.cpp
+  unit/test_laser_closure.cpp
   unit/test_velocity_solver.cpp
   unit/test_controller.cpp
   unit/test_task_file_errors.cpp
@@ -14,7 +15,7 @@ add_executable(itasc_tests
   unit/test_peer_equivalence.cpp
   ${PROJECT_SOURCE_DIR}/bench/peer_stack.cpp
 )
-target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL GTest::gtest GTest::gtest_main itasc_warnings)
+target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main itasc_warnings)
 target_include_directories(itasc_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/tests/unit)
 target_compile_definitions(itasc_tests PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(itasc_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

@@ -11,6 +11,7 @@ Gaussian surrogate of fig3: a static 5-vector (prior sigma 1), two scalar readin
 fraction of cycles in band over independent batches.
 
 Usage: tools/nees_band_reference.py [BATCHES]   (Debian's python3-numpy; deterministic)
+(200 batches take about 4 minutes.)
 """
 import sys
 
@@ -30,6 +31,7 @@ lo, hi = chi2_quantile(-Z975, N * DIM) / N, chi2_quantile(Z975, N * DIM) / N
 t = np.arange(int(T / DT)) * DT
 rng = np.random.default_rng(0)
 fractions = []
+anees = []  # the batch's average NEES, averaged over the cycles after 1 s
 for batch in range(BATCHES):
     x = rng.standard_normal((N, DIM))  # truth minus prior mean, per run
     info = np.eye(DIM)                 # information matrix (prior: identity)
@@ -46,7 +48,12 @@ for batch in range(BATCHES):
             nees.append(np.mean(np.einsum('ri,ij,rj->r', err, info, err)))
     nees = np.array(nees)
     fractions.append(np.mean((nees >= lo) & (nees <= hi)))
+    anees.append(nees.mean())
 fr = np.array(fractions)
 print(f'band [{lo:.3f}, {hi:.3f}]; fraction of cycles in band over {BATCHES} batches of {N} runs:')
 print(f'  quantiles 10% {np.quantile(fr, 0.1):.3f}, 25% {np.quantile(fr, 0.25):.3f}, median {np.median(fr):.3f}')
 print(f'  P(fraction >= 0.9) = {np.mean(fr >= 0.9):.2f}, P(fraction <= 0.74) = {np.mean(fr <= 0.74):.2f}')
+print(f'  quantiles 1% {np.quantile(fr, 0.01):.3f}, 2.5% {np.quantile(fr, 0.025):.3f}, 5% {np.quantile(fr, 0.05):.3f}')
+an = np.array(anees)
+print('average NEES over the cycles after 1 s: quantiles ' +
+      ', '.join(f'{100 * p:g}% {np.quantile(an, p):.3f}' for p in (0.005, 0.025, 0.5, 0.975, 0.995)))

@@ -81,7 +81,8 @@ std::string describeTask(const TaskFile& tf) {
     << (s.cholesky_fast_path ? "on" : "off") << "\n";
   const auto& c = t.consistency;
   o << "consistency: max_iterations " << c.max_iterations << ", tolerance " << fmt("%.3g", c.tolerance)
-    << ", singular_rcond " << fmt("%.3g", c.singular_rcond) << ", degraded_rcond " << fmt("%.3g", c.degraded_rcond) << "\n";
+    << ", singular_rcond " << fmt("%.3g", c.singular_rcond) << ", degraded_rcond " << fmt("%.3g", c.degraded_rcond)
+    << (c.closed_form ? ", laser loops in closed form" : ", laser loops by Gauss-Newton") << "\n";
   o << "estimator: extended Kalman filter, gate " << fmt("%.6g", t.estimator.gate) << " (nu^2/S), lockout "
     << t.estimator.lockout << " readings, iterations " << t.estimator.iterations << ", fading_period "
     << fmt("%.6g", t.estimator.fading_period) << " s, min_variance " << fmt("%.3g", t.estimator.min_variance)

@@ -553,13 +553,14 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
   }
   if (top.has("consistency")) {
     const Node c = top["consistency"];
-    c.allowKeys({"max_iterations", "tolerance", "singular_rcond", "degraded_rcond"});
+    c.allowKeys({"max_iterations", "tolerance", "singular_rcond", "degraded_rcond", "closed_form"});
     const long it = c.has("max_iterations") ? c["max_iterations"].toInt() : task.consistency.max_iterations;
     if (it < 1 || it > 1000) c["max_iterations"].fail("must be from 1 to 1000");
     task.consistency.max_iterations = static_cast<int>(it);
     task.consistency.tolerance = c.positive("tolerance", task.consistency.tolerance);
     task.consistency.singular_rcond = c.positive("singular_rcond", task.consistency.singular_rcond);
     task.consistency.degraded_rcond = c.positive("degraded_rcond", task.consistency.degraded_rcond);
+    if (c.has("closed_form")) task.consistency.closed_form = c["closed_form"].toBool();
   }
   if (top.has("estimator")) {
     const Node e = top["estimator"];

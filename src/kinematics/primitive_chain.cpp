@@ -9,14 +9,6 @@ namespace {
 
 bool isIdentity(const Eigen::Matrix3d& R) { return (R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() == 0.0; }
 
-// R * Rot(e_i, angle) for a coordinate axis e_i, computed on the columns (12 multiplications).
-inline void rightMultiplyAxisRotation(Eigen::Matrix3d& R, int i, double c, double s) {
-  const int j = (i + 1) % 3, k = (i + 2) % 3;
-  const Eigen::Vector3d cj = R.col(j), ck = R.col(k);
-  R.col(j) = c * cj + s * ck;
-  R.col(k) = c * ck - s * cj;
-}
-
 }  // namespace
 
 void PrimitiveChain::addFixed(const Pose& X_prev_next) {

@@ -181,7 +181,8 @@ void Controller::consistency(CycleStatus& st) {
     LoopData& L = loops_[k];
     chif_unwarmed_[k] = L.chif;
     bool warmed = false;
-    if (move_q && mq_valid_[k]) {
+    // A loop solved in closed form needs no warm start (its branch is chosen near chi_f).
+    if (move_q && mq_valid_[k] && !L.closed_form) {
       dchif_q_.noalias() = L.Mq.lazyProduct(dq_);  // coefficient-based: 6 x n
       L.chif += dchif_q_;
       warmed = true;
@@ -194,7 +195,7 @@ void Controller::consistency(CycleStatus& st) {
         if (a > 0.5 && a < 2.0) L.chif += (a * a) * q_remainder_[k];
       }
     }
-    if (move_u && mu_valid_[k]) {
+    if (move_u && mu_valid_[k] && !L.closed_form) {
       dchif_.noalias() = L.Mu.lazyProduct(dchiu_);
       L.chif += dchif_;
       warmed = true;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "itasc/kinematics/inverse6.hpp"
+#include "itasc/task/laser_closure.hpp"
 
 namespace itasc {
 
@@ -27,19 +28,28 @@ LoopData::LoopData(const Task& task, int feature)
       Ju(6, task.numUncertain()),
       Mq(6, task.numJoints()),
       Mu(6, task.numUncertain()),
-      angular_block(task.features[static_cast<std::size_t>(feature)].angularBlock()) {
+      angular_block(task.features[static_cast<std::size_t>(feature)].angularBlock()),
+      closed_form(task.consistency.closed_form && task.features[static_cast<std::size_t>(feature)].isLaser()) {
   Jq.setZero();
   Ju.setZero();
   Mq.setZero();
   Mu.setZero();
 }
 
-void loopPoses(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu, LoopData& d) {
+namespace {
+// o1 and o2 at (q, chi_u): the two ends of the loop.
+void objectPoses(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu, LoopData& d) {
   const VirtualKinematicChain& f = task.features[static_cast<std::size_t>(feature)];
   const ObjectFrame& o1 = task.objects[static_cast<std::size_t>(f.o1)];
   const ObjectFrame& o2 = task.objects[static_cast<std::size_t>(f.o2)];
   d.X_W_O1 = forwardKinematicsIfChanged(o1.chain, chiu.data(), linkPose(robot, o1.link), d.o1);
   d.X_W_O2 = forwardKinematicsIfChanged(o2.chain, chiu.data(), linkPose(robot, o2.link), d.o2);
+}
+}  // namespace
+
+void loopPoses(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu, LoopData& d) {
+  objectPoses(task, feature, robot, chiu, d);
+  const VirtualKinematicChain& f = task.features[static_cast<std::size_t>(feature)];
   d.X_W_O2_vkc = forwardKinematics(f.chain, d.chif.data(), d.X_W_O1, d.vkc);
 }
 
@@ -67,16 +77,9 @@ double residualNorm(const Vector6& e) { return e.cwiseAbs().maxCoeff(); }
 }  // namespace
 
 namespace {
-// J^-1 and the 1-norm reciprocal condition number 1 / (|J|_1 |J^-1|_1), exact and cheap for 6 x 6.
-// By 3 x 3 blocks where the VKC has an angular block (its Euler angles), else (or where that
-// block or its Schur complement is ill conditioned) by Gauss-Jordan with pivoting.
-double invertVkcJacobian(LoopData& d) {
-  const bool blocks = d.angular_block[0] >= 0 && invert6ByAngularBlock(d.J_vkc, d.angular_block, d.Jinv);
-  if (!blocks && !invert6(d.J_vkc, d.Jinv)) {
-    d.rcond = 0.0;
-    d.jinv_valid = false;
-    return 0.0;
-  }
+// The 1-norm reciprocal condition number 1 / (|J|_1 |J^-1|_1) of J_vkc, exact and cheap for
+// 6 x 6, once d.Jinv holds its inverse.
+double conditionOfInverse(LoopData& d) {
   const double n1 = d.J_vkc.cwiseAbs().colwise().sum().maxCoeff();
   const double ni = d.Jinv.cwiseAbs().colwise().sum().maxCoeff();
   const double rc = (n1 > 0 && std::isfinite(ni)) ? 1.0 / (n1 * ni) : 0.0;
@@ -84,10 +87,35 @@ double invertVkcJacobian(LoopData& d) {
   d.jinv_valid = true;
   return d.rcond;
 }
+
+// J^-1 and its reciprocal condition number. By 3 x 3 blocks where the VKC has an angular block
+// (its Euler angles), else (or where that block or its Schur complement is ill conditioned) by
+// Gauss-Jordan with pivoting.
+double invertVkcJacobian(LoopData& d) {
+  const bool blocks = d.angular_block[0] >= 0 && invert6ByAngularBlock(d.J_vkc, d.angular_block, d.Jinv);
+  if (!blocks && !invert6(d.J_vkc, d.Jinv)) {
+    d.rcond = 0.0;
+    d.jinv_valid = false;
+    return 0.0;
+  }
+  return conditionOfInverse(d);
+}
 }  // namespace
 
 LoopStatus makeConsistent(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu,
                           LoopData& d) {
+  if (d.closed_form) {
+    objectPoses(task, feature, robot, chiu, d);
+    if (closeLaserLoop(task.features[static_cast<std::size_t>(feature)], task.consistency.tolerance, d)) {
+      d.iterations = 0;
+      return LoopStatus::Converged;
+    }
+  }
+  return makeConsistentIteratively(task, feature, robot, chiu, d);
+}
+
+LoopStatus makeConsistentIteratively(const Task& task, int feature, const RobotData& robot,
+                                     const Eigen::VectorXd& chiu, LoopData& d) {
   const ConsistencyOptions& opt = task.consistency;
   const Vector6 chif_start = d.chif;
   loopPoses(task, feature, robot, chiu, d);
@@ -142,8 +170,13 @@ LoopStatus loopJacobians(const Task& task, int feature, const RobotData& robot, 
   const ObjectFrame& o2 = task.objects[static_cast<std::size_t>(f.o2)];
   const Eigen::Vector3d& p = d.X_W_O2_vkc.p;
 
-  vkcJacobian(task, feature, d);
-  invertVkcJacobian(d);
+  // A laser's J_vkc and its inverse in closed form (laser_closure.hpp), else numerically.
+  if (d.closed_form && laserJacobians(f, d)) {
+    conditionOfInverse(d);
+  } else {
+    vkcJacobian(task, feature, d);
+    invertVkcJacobian(d);
+  }
 
   const bool with_q = parts == LoopParts::All;
   // J_q = J_L2(p) - J_L1(p)

@@ -162,7 +162,7 @@ TEST_P(LoopClosure, VkcJacobianInversesEqualAFullyPivotedLu) {
   RobotData rd(t.robot);
   LoopData d(t, f_);
   State s;
-  double worst_blocks = 0, worst_gj = 0;
+  double worst_blocks = 0, worst_gj = 0, worst_loop = 0;
   for (int trial = 0; trial < 200; ++trial) {
     ASSERT_TRUE(randomConsistentState(rng, s, d, rd)) << "trial " << trial;
     ASSERT_FALSE(isFailure(loopJacobians(t, f_, rd, d)));
@@ -177,12 +177,15 @@ TEST_P(LoopClosure, VkcJacobianInversesEqualAFullyPivotedLu) {
     ASSERT_TRUE(invert6(d.J_vkc, gj));
     worst_blocks = std::max(worst_blocks, (blocks - ref).cwiseAbs().maxCoeff() / tol);
     worst_gj = std::max(worst_gj, (gj - ref).cwiseAbs().maxCoeff() / tol);
-    EXPECT_TRUE(matrixNear(d.Jinv, blocks, 0.0)) << "the loop inverts by blocks, trial " << trial;
+    worst_loop = std::max(worst_loop, (d.Jinv - ref).cwiseAbs().maxCoeff() / tol);
+    // A laser loop inverts in closed form (laserJacobians), every other by blocks.
+    if (!d.closed_form) EXPECT_TRUE(matrixNear(d.Jinv, blocks, 0.0)) << "the loop inverts by blocks, trial " << trial;
   }
   EXPECT_LT(worst_blocks, 1.0);
   EXPECT_LT(worst_gj, 1.0);
-  std::printf("[ inverse  ] %s: worst error / (1e-14 cond |J^-1|): blocks %.3g, Gauss-Jordan %.3g\n", GetParam().c_str(),
-              worst_blocks, worst_gj);
+  EXPECT_LT(worst_loop, 1.0);
+  std::printf("[ inverse  ] %s: worst error / (1e-14 cond |J^-1|): blocks %.3g, Gauss-Jordan %.3g, the loop's (%s) %.3g\n",
+              GetParam().c_str(), worst_blocks, worst_gj, d.closed_form ? "closed form" : "blocks", worst_loop);
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryFeatureType, LoopClosure, ::testing::Values("a", "b", "p", "c"),

@@ -104,6 +104,7 @@ const std::vector<BadTask>& goodMessages() {
       {"measurement_of_joint", 41, "measurements[0].of", {"a measurement is a feature coordinate"}},
       {"velocity_limit_factor_above_one", 40, "solver.velocity_limit_factor", {"must be in (0, 1]"}},
       {"consistency_zero_iterations", 40, "consistency.max_iterations", {"must be from 1 to 1000"}},
+      {"consistency_closed_form_not_bool", 40, "consistency.closed_form", {"expected true or false, got 'maybe'"}},
       {"estimator_negative_gate", 40, "estimator.gate", {"must be positive, got -16"}},
       {"simulation_zero_dt", 40, "simulation.dt", {"must be positive, got 0"}},
       {"estimator_second_order_unknown", 40, "estimator.second_order", {"expected auto, on or off, got 'sometimes'"}},

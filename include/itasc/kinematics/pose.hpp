@@ -100,6 +100,15 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   return S;
 }
 
+/// R * Rot(e_i, angle) for the coordinate axis e_i (i = 0, 1, 2), given c = cos(angle) and
+/// s = sin(angle): the rotation about the frame's own axis i, on two columns (12 multiplications).
+inline void rightMultiplyAxisRotation(Eigen::Matrix3d& R, int i, double c, double s) {
+  const int j = (i + 1) % 3, k = (i + 2) % 3;
+  const Eigen::Vector3d cj = R.col(j), ck = R.col(k);
+  R.col(j) = c * cj + s * ck;
+  R.col(k) = c * ck - s * cj;
+}
+
 /// Rotation about a unit axis by an angle (Rodrigues).
 inline Eigen::Matrix3d rotationAbout(const Eigen::Vector3d& unit_axis, double angle) {
   return Eigen::AngleAxisd(angle, unit_axis).toRotationMatrix();

@@ -55,6 +55,7 @@ struct LoopData {
   double residual = 0.0;    ///< |e| after the last consistency step (m and rad mixed, inf-norm)
   int iterations = 0;
   std::array<int, 3> angular_block;  ///< the VKC's angularBlock(): how J_vkc is inverted
+  bool closed_form;  ///< a laser feature with consistency.closed_form: makeConsistent solves in closed form
 
   LoopData(const Task& task, int feature);
 };
@@ -66,13 +67,20 @@ void loopPoses(const Task& task, int feature, const RobotData& robot, const Eige
 /// J_vkc (6x6) at the current poses, reference point p = origin of the VKC-side o2, in w.
 void vkcJacobian(const Task& task, int feature, LoopData& d);
 
-/// The consistency step: Newton iterations on the position loop with (q, chi_u) fixed, warm
-/// started from d.chif. While the correction shrinks fast it reuses the last J_vkc^-1 as
-/// the chord (the warm start is within O(|dq|^2) of the solution, so one or two chord steps
-/// reach 1e-12 without a new Jacobian); otherwise a fresh J_vkc and its inverse.
-/// Bounded by task.consistency.max_iterations. No allocation.
+/// The consistency step: chi_f of the position loop with (q, chi_u) fixed. For a laser feature
+/// (d.closed_form) in closed form, closeLaserLoop (laser_closure.hpp), d.iterations = 0; where
+/// that does not apply (no front-face solution, gimbal lock) and for every other VKC,
+/// makeConsistentIteratively. No allocation.
 [[nodiscard]] LoopStatus makeConsistent(const Task& task, int feature, const RobotData& robot,
                                         const Eigen::VectorXd& chiu, LoopData& d);
+
+/// The consistency step by Newton iterations on the position loop, warm started from d.chif.
+/// While the correction shrinks fast it reuses the last J_vkc^-1 as the chord (the warm start
+/// is within O(|dq|^2) of the solution, so one or two chord steps reach 1e-12 without a new
+/// Jacobian); otherwise a fresh J_vkc and its inverse. Bounded by
+/// task.consistency.max_iterations. No allocation.
+[[nodiscard]] LoopStatus makeConsistentIteratively(const Task& task, int feature, const RobotData& robot,
+                                                   const Eigen::VectorXd& chiu, LoopData& d);
 
 /// Which parts loopJacobians computes: the estimator's linearisation needs only M_u (and
 /// J_vkc^-1); the controller's A needs M_q too.

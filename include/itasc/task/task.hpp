@@ -69,6 +69,7 @@ struct ConsistencyOptions {
   double no_solution_residual = 1e-6;  ///< residual left at the cap above which the loop has no solution
   double singular_rcond = 1e-9;     ///< J_f with reciprocal condition below this: singular
   double degraded_rcond = 1e-4;     ///< below this: near a feature singularity (degraded)
+  bool closed_form = true;          ///< laser features: solve the loop in closed form (laser_closure.hpp)
 };
 
 /// Safety of the runtime cycle (ROBUSTNESS.md): all on by default.
