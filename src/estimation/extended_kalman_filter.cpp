@@ -2,6 +2,7 @@
 #include <stdexcept>
 
 #include "itasc/estimation/estimator.hpp"
+#include "itasc/solver/cholesky.hpp"
 #include "itasc/solver/symmetric_eigen.hpp"
 
 namespace itasc {
@@ -24,6 +25,7 @@ ExtendedKalmanFilter::ExtendedKalmanFilter(const Eigen::VectorXd& mean, const Ei
   lambda_ = Eigen::VectorXd::Ones(n);
   dx_.resize(n);
   k_.resize(n);
+  u_.resize(n);
   ph_.resize(n);
   tmp_.resize(n, n);
   HP_.resize(n, n);
@@ -46,10 +48,12 @@ void ExtendedKalmanFilter::reset(const Eigen::VectorXd& mean, const Eigen::Matri
 bool ExtendedKalmanFilter::restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
   if (mean.size() != x_.size() || covariance.rows() != P_.rows() || covariance.cols() != P_.cols()) return false;
   if (!mean.allFinite() || !covariance.allFinite()) return false;
-  llt_.compute(covariance);
-  if (llt_.info() != Eigen::Success) return false;
+  tmp_ = covariance;
+  if (!choleskyInPlace(tmp_)) return false;
   x_ = mean;
   P_ = covariance;
+  for (Eigen::Index c = 0; c < P_.cols(); ++c)  // exactly symmetric from here on
+    for (Eigen::Index r = c + 1; r < P_.rows(); ++r) P_(c, r) = P_(r, c) = 0.5 * (P_(r, c) + P_(c, r));
   x_prior_ = mean;
   P_prior_ = covariance;
   return true;
@@ -57,11 +61,14 @@ bool ExtendedKalmanFilter::restart(const Eigen::VectorXd& mean, const Eigen::Mat
 
 void ExtendedKalmanFilter::predict(double dt, const Eigen::VectorXd& velocity) {
   if (!(dt > 0) || !std::isfinite(dt)) return;
-  if (dt != last_dt_) {  // Lambda_ii = sqrt(lambda^(dt / T)), cached for a fixed cycle time
+  // Lambda_ii = sqrt(lambda^(dt / T)) and the information's decay, cached for a fixed cycle
+  // time: a dt from differences of times moves in its last bits, which changes them by less
+  // than rounding (relative 1e-12 of dt: 1e-12 dt / T ln(lambda)).
+  if (!(std::abs(dt - last_dt_) <= 1e-12 * dt)) {
     for (Eigen::Index i = 0; i < x_.size(); ++i) lambda_[i] = std::sqrt(std::pow(fading_[i], dt / opt_.fading_period));
+    info_decay_ = std::exp(-dt / opt_.observability_window);
     last_dt_ = dt;
   }
-  info_decay_ = std::exp(-dt / opt_.observability_window);
   information_ *= info_decay_;
   x_.noalias() += dt * velocity;
   for (Eigen::Index c = 0; c < P_.cols(); ++c)
@@ -136,17 +143,26 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
     x_.noalias() += k_ * nu;
     dx_.noalias() += k_ * nu;
     // Joseph form P = (I - k h) P (I - k h)^T + k r k^T, expanded for a scalar reading
-    // (valid for any gain k, symmetric by construction, O(n^2)):
-    //   P - k (P h)^T - (P h) k^T + (h P h^T + r) k k^T
+    // (valid for any gain k, O(n^2)):
+    //   P - k (P h)^T - (P h) k^T + (h P h^T + r) k k^T,
+    // written u u^T - (k (P h)^T + (P h) k^T) with u = sqrt(h P h^T + r) k, whose (i, j) and
+    // (j, i) entries round alike: P stays exactly symmetric.
     const double s_lin = h.dot(ph_) + r;
-    for (Eigen::Index c = 0; c < n; ++c)
-      for (Eigen::Index rr = 0; rr < n; ++rr)
-        P_(rr, c) += -k_[rr] * ph_[c] - ph_[rr] * k_[c] + s_lin * k_[rr] * k_[c];
+    u_ = std::sqrt(s_lin) * k_;
+    for (Eigen::Index c = 0; c < n; ++c) {
+      double* Pc = P_.data() + c * n;
+      const double uc = u_[c], kc = k_[c], phc = ph_[c];
+      for (Eigen::Index rr = 0; rr < n; ++rr) Pc[rr] += u_[rr] * uc - (k_[rr] * phc + ph_[rr] * kc);
+    }
     rep.nis += d2;
     ++rep.used;
-    if (!m.relinearized)  // the reading's information h^T h / r
-      for (Eigen::Index c = 0; c < n; ++c)
-        for (Eigen::Index rr = 0; rr < n; ++rr) information_(rr, c) += h[rr] * h[c] / r;
+    if (!m.relinearized) {  // the reading's information h^T h / r = g g^T, g = h / sigma
+      u_ = h.transpose() / sigma[i];
+      for (Eigen::Index c = 0; c < n; ++c) {
+        double* Ic = information_.data() + c * n;
+        for (Eigen::Index rr = 0; rr < n; ++rr) Ic[rr] += u_[rr] * u_[c];
+      }
+    }
   }
   // Observability monitor (bounded: one n x n eigen-decomposition every observability_check).
   if (!m.relinearized && ++updates_since_check_ >= opt_.observability_check) {
@@ -166,12 +182,10 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
   }
   rep.unobservable = unobservable_;
   if (rep.used == 0) return rep;
-  // Symmetrise, clamp tiny variances, and check P stays finite and positive definite.
-  tmp_ = 0.5 * (P_ + P_.transpose());
-  P_ = tmp_;
+  // Clamp tiny variances, and check P stays finite and positive definite (P is symmetric).
   for (Eigen::Index i = 0; i < P_.rows(); ++i) P_(i, i) = std::max(P_(i, i), opt_.min_variance);
-  llt_.compute(P_);
-  if (!x_.allFinite() || !P_.allFinite() || llt_.info() != Eigen::Success) {
+  tmp_ = P_;
+  if (!x_.allFinite() || !P_.allFinite() || !choleskyInPlace(tmp_)) {
     x_ = x_prior_;
     P_ = P_prior_;
     rep.update_rejected = true;

@@ -83,6 +83,18 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
   for (int j = 0; j < nz; ++j) meas_.sigma[j] = task_.measurements[static_cast<std::size_t>(j)].sigma;
   if (ne > 0)
     for (int f = 0; f < task_.numFeatures(); ++f) scratch_.emplace_back(task_, f);
+  // A loop closed in closed form needs no warm start, so of M_q and M_u only the rows that the
+  // constraints (A, B) and the measurements (H) read.
+  for (int f = 0; f < task_.numFeatures(); ++f) {
+    std::uint8_t rows = 0;
+    for (const Constraint& c : task_.constraints)
+      if (c.output.kind == Output::Kind::Feature && c.output.feature == f) rows |= std::uint8_t(1u << c.output.coordinate);
+    for (const Measurement& m : task_.measurements)
+      if (m.feature == f) rows |= std::uint8_t(1u << m.coordinate);
+    if (loops_[static_cast<std::size_t>(f)].closed_form) loops_[static_cast<std::size_t>(f)].m_rows = rows;
+    if (!scratch_.empty() && scratch_[static_cast<std::size_t>(f)].closed_form)
+      scratch_[static_cast<std::size_t>(f)].m_rows = rows;
+  }
   for (int k = 0; k < ne; ++k) {
     std::vector<char> dep(static_cast<std::size_t>(task_.numFeatures()), 0);
     for (int f = 0; f < task_.numFeatures(); ++f) {
@@ -354,7 +366,10 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
 
   // Predictor, part 2: consistency of chi_f with (q, chi_u). With an estimator, these
   // Jacobians serve its linearisation only (M_u); A comes from those after the update.
+  // The angles of the loops closed in closed form wait for the closure after the update.
+  for (LoopData& L : loops_) L.closed_form_angles = !estimator_;
   consistency(st);
+  for (LoopData& L : loops_) L.closed_form_angles = true;
   jacobians(st, estimator_ ? LoopParts::UncertaintyOnly : LoopParts::All);
 
   // Corrector (section V): update chi_u with the measurements, then consistency again.

@@ -1,5 +1,7 @@
 #include "itasc/solver/velocity_solver.hpp"
 
+#include "itasc/solver/cholesky.hpp"
+
 #include "itasc/solver/symmetric_eigen.hpp"
 
 #include <algorithm>
@@ -12,26 +14,6 @@
 namespace itasc {
 
 namespace {
-// In-place Cholesky factorisation G = L L^T of a small symmetric matrix: L overwrites the
-// lower triangle (the strict upper triangle is not read). False if a pivot is not positive
-// (G is not positive definite to rounding), or not finite.
-bool choleskyInPlace(Eigen::Ref<Eigen::MatrixXd> G) {
-  const Eigen::Index m = G.rows();
-  for (Eigen::Index j = 0; j < m; ++j) {
-    double d = G(j, j);
-    for (Eigen::Index k = 0; k < j; ++k) d -= G(j, k) * G(j, k);
-    if (!(d > 0) || !std::isfinite(d)) return false;
-    d = std::sqrt(d);
-    G(j, j) = d;
-    for (Eigen::Index i = j + 1; i < m; ++i) {
-      double s = G(i, j);
-      for (Eigen::Index k = 0; k < j; ++k) s -= G(i, k) * G(j, k);
-      G(i, j) = s / d;
-    }
-  }
-  return true;
-}
-
 // Y <- L^-1 Y (forward substitution, each column of Y), L lower triangular from choleskyInPlace.
 template <typename Derived>
 void forwardSubstitute(const Eigen::MatrixXd& L, Eigen::MatrixBase<Derived>& Y) {

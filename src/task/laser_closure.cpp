@@ -1,6 +1,8 @@
 #include "itasc/task/laser_closure.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace itasc {
 
@@ -10,12 +12,6 @@ constexpr double kTwoPi = 2.0 * M_PI;
 
 /// a moved by whole turns to lie within pi of ref.
 double nearestTurn(double a, double ref) { return a + kTwoPi * std::nearbyint((ref - a) / kTwoPi); }
-
-/// Cosines and sines of the X-Y-Z Euler angles of one branch (sign = the sign of cos theta).
-struct EulerXyz {
-  double phi, theta, psi;
-  double c_phi, s_phi, c_theta, s_theta, c_psi, s_psi;
-};
 
 }  // namespace
 
@@ -52,63 +48,71 @@ bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& 
     c_alpha = sz / r;
     s_alpha = -sy / r;
     x = p.x() + z * dir.x();
-    second = nearestTurn(std::atan2(s_alpha, c_alpha), d.chif[1]);
+    second = d.closed_form_angles ? nearestTurn(std::atan2(s_alpha, c_alpha), d.chif[1]) : d.chif[1];
     // M = Rx(alpha)^T R_o1_o2: rows 1 and 2 turn.
     const Eigen::RowVector3d m1 = M.row(1), m2 = M.row(2);
     M.row(1) = c_alpha * m1 + s_alpha * m2;
     M.row(2) = c_alpha * m2 - s_alpha * m1;
   }
 
-  // Submotion II: the X-Y-Z Euler angles of M, the branch nearest the previous chi_f.
+  // Submotion II: the X-Y-Z Euler angles of M, the branch nearest the previous chi_f (where
+  // the angles are not written: the branch of the previous theta).
   const double c_abs = std::sqrt(M(1, 2) * M(1, 2) + M(2, 2) * M(2, 2));
   if (!(c_abs > 1e-6)) return false;  // gimbal lock: the beam grazes the surface
-  const double phi0 = std::atan2(-M(1, 2), M(2, 2)), theta0 = std::atan2(M(0, 2), c_abs),
-               psi0 = std::atan2(-M(0, 1), M(0, 0));
-  EulerXyz e{};
-  double best = 0;
-  for (const double sign : {1.0, -1.0}) {
-    const double phi = nearestTurn(sign > 0 ? phi0 : phi0 + M_PI, d.chif[2]);
-    const double theta = nearestTurn(sign > 0 ? theta0 : M_PI - theta0, d.chif[3]);
-    const double psi = nearestTurn(sign > 0 ? psi0 : psi0 + M_PI, d.chif[4]);
-    const double dist =
-        std::max({std::abs(phi - d.chif[2]), std::abs(theta - d.chif[3]), std::abs(psi - d.chif[4])});
-    if (sign > 0 || dist < best) {
-      best = dist;
-      const double k = sign / c_abs;
-      e = {phi, theta, psi, k * M(2, 2), -k * M(1, 2), sign * c_abs, M(0, 2), k * M(0, 0), -k * M(0, 1)};
+  double sign = std::abs(nearestTurn(d.chif[3], 0.0)) <= 0.5 * M_PI ? 1.0 : -1.0;
+  double phi = d.chif[2], theta = d.chif[3], psi = d.chif[4];
+  if (d.closed_form_angles) {
+    const double phi0 = std::atan2(-M(1, 2), M(2, 2)), theta0 = std::atan2(M(0, 2), c_abs),
+                 psi0 = std::atan2(-M(0, 1), M(0, 0));
+    double best = std::numeric_limits<double>::infinity();
+    for (const double branch : {1.0, -1.0}) {
+      const double a = nearestTurn(branch > 0 ? phi0 : phi0 + M_PI, d.chif[2]);
+      const double b = nearestTurn(branch > 0 ? theta0 : M_PI - theta0, d.chif[3]);
+      const double c = nearestTurn(branch > 0 ? psi0 : psi0 + M_PI, d.chif[4]);
+      const double dist = std::max({std::abs(a - d.chif[2]), std::abs(b - d.chif[3]), std::abs(c - d.chif[4])});
+      if (dist < best) {
+        best = dist;
+        sign = branch;
+        phi = a;
+        theta = b;
+        psi = c;
+      }
     }
   }
+  const double k = sign / c_abs;  // cos and sin of the angles on that branch
+  const double c_phi = k * M(2, 2), s_phi = -k * M(1, 2), c_theta = sign * c_abs, s_theta = M(0, 2),
+               c_psi = k * M(0, 0), s_psi = -k * M(0, 1);
 
   // The VKC's frames, composed as forwardKinematics does (virtual_kinematic_chain.cpp):
   //   plane     Tx(x) Ty(y)               Rx(phi) Ry(theta) Rz(psi) Tz(-z)
   //   cylinder  Tx(x) Rx(alpha) [Tz(R)]   Rx(phi) Ry(theta) Rz(psi) Tz(-z)
   std::vector<Pose>& F = d.vkc.X_W_frame;
   Pose X = X1;
-  std::size_t k = 0;
+  std::size_t i = 0;
   X.p += x * X.R.col(0);
-  F[k++] = X;
+  F[i++] = X;
   if (!cylinder) {
     X.p += second * X.R.col(1);
-    F[k++] = X;
+    F[i++] = X;
   } else {
     rightMultiplyAxisRotation(X.R, 0, c_alpha, s_alpha);
-    F[k++] = X;
+    F[i++] = X;
     X.p += f.radius * X.R.col(2);
-    F[k++] = X;
+    F[i++] = X;
   }
-  rightMultiplyAxisRotation(X.R, 0, e.c_phi, e.s_phi);
-  F[k++] = X;
-  rightMultiplyAxisRotation(X.R, 1, e.c_theta, e.s_theta);
-  F[k++] = X;
-  rightMultiplyAxisRotation(X.R, 2, e.c_psi, e.s_psi);
-  F[k++] = X;
+  rightMultiplyAxisRotation(X.R, 0, c_phi, s_phi);
+  F[i++] = X;
+  rightMultiplyAxisRotation(X.R, 1, c_theta, s_theta);
+  F[i++] = X;
+  rightMultiplyAxisRotation(X.R, 2, c_psi, s_psi);
+  F[i++] = X;
   X.p -= z * X.R.col(2);
-  F[k++] = X;
+  F[i++] = X;
 
   const double residual = poseError(X, X2).cwiseAbs().maxCoeff();
   if (!(residual <= tolerance)) return false;  // the frames hold a chi_f not taken: the caller re-evaluates
   d.X_W_O2_vkc = X;
-  d.chif << x, second, e.phi, e.theta, e.psi, z;
+  d.chif << x, second, phi, theta, psi, z;
   d.residual = residual;
   return true;
 }

@@ -193,9 +193,18 @@ LoopStatus loopJacobians(const Task& task, int feature, const RobotData& robot, 
     d.jinv_valid = false;
     return LoopStatus::Singular;
   }
-  if (with_q) d.Mq.noalias() = d.Jinv.lazyProduct(d.Jq);  // 6x6 by 6xn: coefficient-based, no blocking
-  d.Mu.noalias() = d.Jinv.lazyProduct(d.Ju);
-  if ((with_q && !d.Mq.allFinite()) || !d.Mu.allFinite()) return LoopStatus::NonFinite;
+  if (d.m_rows == 0x3F) {
+    if (with_q) d.Mq.noalias() = d.Jinv.lazyProduct(d.Jq);  // 6x6 by 6xn: coefficient-based, no blocking
+    d.Mu.noalias() = d.Jinv.lazyProduct(d.Ju);
+    if ((with_q && !d.Mq.allFinite()) || !d.Mu.allFinite()) return LoopStatus::NonFinite;
+  } else {
+    for (int i = 0; i < 6; ++i) {
+      if (!(d.m_rows >> i & 1)) continue;
+      if (with_q) d.Mq.row(i).noalias() = d.Jinv.row(i).lazyProduct(d.Jq);
+      d.Mu.row(i).noalias() = d.Jinv.row(i).lazyProduct(d.Ju);
+      if ((with_q && !d.Mq.row(i).allFinite()) || !d.Mu.row(i).allFinite()) return LoopStatus::NonFinite;
+    }
+  }
   return d.rcond < task.consistency.degraded_rcond ? LoopStatus::NearSingular : LoopStatus::Converged;
 }
 

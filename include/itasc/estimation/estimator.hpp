@@ -148,7 +148,7 @@ class ExtendedKalmanFilter final : public Estimator {
   const EstimatorOptions& options() const { return opt_; }
 
  private:
-  Eigen::VectorXd x_, x_prior_, fading_, q_, dx_, k_, ph_, lambda_;
+  Eigen::VectorXd x_, x_prior_, fading_, q_, dx_, k_, u_, ph_, lambda_;
   Eigen::MatrixXd P_, P_prior_, tmp_, HP_;
   double second_order_ratio_ = 0.0;
   std::vector<int> consecutive_gated_;
@@ -157,7 +157,6 @@ class ExtendedKalmanFilter final : public Estimator {
   int updates_since_check_ = 0, unseen_count_ = 0;
   std::uint64_t unobservable_ = 0;
   double info_decay_ = 1.0;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
   EstimatorOptions opt_;
   double last_dt_ = -1.0;
 };

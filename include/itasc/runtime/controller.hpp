@@ -52,6 +52,8 @@ class Controller {
   /// The model's current chi_u (estimates for estimated coordinates, values for known ones).
   const Eigen::VectorXd& chiu() const { return chiu_; }
   const Vector6& chif(int feature) const { return loops_[static_cast<std::size_t>(feature)].chif; }
+  /// The loop's workspace. Of M_q and M_u, a loop closed in closed form holds only the rows of
+  /// the coordinates that constraints and measurements read (LoopData::m_rows).
   const LoopData& loop(int feature) const { return loops_[static_cast<std::size_t>(feature)]; }
   const Eigen::VectorXd& y() const { return y_; }
   const Eigen::VectorXd& yd() const { return yd_; }

@@ -37,7 +37,9 @@ namespace itasc {
 /// closed form does not apply and the caller iterates instead: the beam misses the surface's
 /// front face in front of the laser (or a non-finite input), the Euler sequence is within
 /// |cos theta| < 1e-6 of its gimbal lock (the grazing beam), or the residual of the built frames
-/// exceeds `tolerance`. No allocation, no exception.
+/// exceeds `tolerance`. With d.closed_form_angles cleared the angles of chi_f (the Euler
+/// angles; alpha on a cylinder) keep their values, and the branch is that of the previous
+/// theta: only their cosines and sines, in the frames, are new. No allocation, no exception.
 [[nodiscard]] bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& d);
 
 /// J_vkc and J_vkc^-1 of a laser feature in closed form, from the VKC's frames (d.vkc, after

@@ -56,6 +56,16 @@ struct LoopData {
   int iterations = 0;
   std::array<int, 3> angular_block;  ///< the VKC's angularBlock(): how J_vkc is inverted
   bool closed_form;  ///< a laser feature with consistency.closed_form: makeConsistent solves in closed form
+  /// The rows of M_q and M_u that loopJacobians computes (bit i: coordinate i of chi_f), all by
+  /// default. A user of the loop that reads only some rows (the Controller, for a loop closed in
+  /// closed form, which needs no warm start: its constraints' and measurements' coordinates) may
+  /// narrow it; the other rows are then left as they were.
+  std::uint8_t m_rows = 0x3F;
+  /// closeLaserLoop writes the angles of chi_f (the Euler angles, and alpha on a cylinder). A
+  /// user that closes the loop again before anything reads them (the Controller's closure
+  /// before the estimator's update, which reads z and the Jacobians only) may clear it: those
+  /// coordinates then keep their previous values, which still choose the branch next time.
+  bool closed_form_angles = true;
 
   LoopData(const Task& task, int feature);
 };
@@ -87,7 +97,8 @@ void vkcJacobian(const Task& task, int feature, LoopData& d);
 enum class LoopParts : std::uint8_t { All, UncertaintyOnly };
 
 /// J_q, J_u, J_vkc and its inverse, M_q = J_vkc^-1 J_q, M_u = J_vkc^-1 J_u at the current
-/// state (J_q and M_q left as they were for LoopParts::UncertaintyOnly).
+/// state (J_q and M_q left as they were for LoopParts::UncertaintyOnly; of M_q and M_u only the
+/// rows in d.m_rows).
 /// Precondition: loopPoses (or makeConsistent) at the same state. No allocation.
 [[nodiscard]] LoopStatus loopJacobians(const Task& task, int feature, const RobotData& robot, LoopData& d,
                                        LoopParts parts = LoopParts::All);
