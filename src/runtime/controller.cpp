@@ -84,16 +84,20 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
   if (ne > 0)
     for (int f = 0; f < task_.numFeatures(); ++f) scratch_.emplace_back(task_, f);
   // A loop closed in closed form needs no warm start, so of M_q and M_u only the rows that the
-  // constraints (A, B) and the measurements (H) read.
+  // constraints read (A, B: after the update, LoopParts::All) and of M_u those the measurements
+  // read (H: before it, LoopParts::UncertaintyOnly, and the Hessians' scratch loops).
   for (int f = 0; f < task_.numFeatures(); ++f) {
-    std::uint8_t rows = 0;
+    std::uint8_t constrained = 0, measured = 0;
     for (const Constraint& c : task_.constraints)
-      if (c.output.kind == Output::Kind::Feature && c.output.feature == f) rows |= std::uint8_t(1u << c.output.coordinate);
+      if (c.output.kind == Output::Kind::Feature && c.output.feature == f)
+        constrained |= static_cast<std::uint8_t>(1u << c.output.coordinate);
     for (const Measurement& m : task_.measurements)
-      if (m.feature == f) rows |= std::uint8_t(1u << m.coordinate);
-    if (loops_[static_cast<std::size_t>(f)].closed_form) loops_[static_cast<std::size_t>(f)].m_rows = rows;
-    if (!scratch_.empty() && scratch_[static_cast<std::size_t>(f)].closed_form)
-      scratch_[static_cast<std::size_t>(f)].m_rows = rows;
+      if (m.feature == f) measured |= static_cast<std::uint8_t>(1u << m.coordinate);
+    for (std::vector<LoopData>* v : {&loops_, &scratch_}) {
+      if (v->empty() || !(*v)[static_cast<std::size_t>(f)].closed_form) continue;
+      (*v)[static_cast<std::size_t>(f)].m_rows = constrained;
+      (*v)[static_cast<std::size_t>(f)].h_rows = measured;
+    }
   }
   for (int k = 0; k < ne; ++k) {
     std::vector<char> dep(static_cast<std::size_t>(task_.numFeatures()), 0);

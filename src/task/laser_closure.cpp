@@ -117,6 +117,17 @@ bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& 
   return true;
 }
 
+bool laserDistanceRow(const VirtualKinematicChain& f, const LoopData& d, Vector6& row) {
+  const std::vector<Pose>& F = d.vkc.X_W_frame;
+  const std::size_t i_f1 = f.type == FeatureType::LaserOnCylinder ? 2 : 1;  // f1: the spot, z along the normal
+  const Eigen::Vector3d n = F[i_f1].R.col(2), dir = F[i_f1 + 4].R.col(2);
+  const double nd = n.dot(dir);
+  if (!(std::abs(nd) > 1e-12)) return false;
+  row << n, d.chif[5] * dir.cross(n);
+  row /= -nd;
+  return true;
+}
+
 bool laserJacobians(const VirtualKinematicChain& f, LoopData& d) {
   const std::vector<Pose>& F = d.vkc.X_W_frame;
   const bool cylinder = f.type == FeatureType::LaserOnCylinder;
@@ -150,8 +161,7 @@ bool laserJacobians(const VirtualKinematicChain& f, LoopData& d) {
   // J_vkc^-1, row by row.
   Matrix6& Ji = d.Jinv;
   Vector6 rz;
-  rz << n, z * dir.cross(n);
-  rz /= -nd;
+  if (!laserDistanceRow(f, d, rz)) return false;
   const auto spotRow = [&](const Eigen::Vector3d& u) {
     Vector6 row;
     row << u, z * dir.cross(u);

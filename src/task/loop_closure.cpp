@@ -88,6 +88,18 @@ double conditionOfInverse(LoopData& d) {
   return d.rcond;
 }
 
+// Row i of M = J_vkc^-1 J from row i of J_vkc^-1 (contiguous): fixed-size dots with the columns
+// of J. False if a result is not finite.
+bool productRows(const Vector6& jinv_row, int i, const Matrix6X& J, Matrix6X& M) {
+  bool finite = true;
+  for (Eigen::Index j = 0; j < J.cols(); ++j) {
+    const double v = jinv_row.dot(J.col(j));
+    M(i, j) = v;
+    finite = finite && std::isfinite(v);
+  }
+  return finite;
+}
+
 // J^-1 and its reciprocal condition number. By 3 x 3 blocks where the VKC has an angular block
 // (its Euler angles), else (or where that block or its Schur complement is ill conditioned) by
 // Gauss-Jordan with pivoting.
@@ -170,6 +182,20 @@ LoopStatus loopJacobians(const Task& task, int feature, const RobotData& robot, 
   const ObjectFrame& o2 = task.objects[static_cast<std::size_t>(f.o2)];
   const Eigen::Vector3d& p = d.X_W_O2_vkc.p;
 
+  const bool with_q = parts == LoopParts::All;
+  const std::uint8_t rows = with_q ? d.m_rows : d.h_rows;
+  // J_u = J_mount2(p) - J_mount1(p)
+  d.Ju.setZero();
+  addJacobian(o2.chain, d.o2, o2.chain.size() - 1, p, 1.0, d.Ju);
+  addJacobian(o1.chain, d.o1, o1.chain.size() - 1, p, -1.0, d.Ju);
+
+  // The estimator's H of a laser's distance: the z row of J_vkc^-1 in closed form, alone.
+  if (!with_q && d.closed_form && rows == (1u << 5)) {
+    Vector6 rz;
+    if (!laserDistanceRow(f, d, rz)) return LoopStatus::Singular;
+    return productRows(rz.transpose(), 5, d.Ju, d.Mu) ? LoopStatus::Converged : LoopStatus::NonFinite;
+  }
+
   // A laser's J_vkc and its inverse in closed form (laser_closure.hpp), else numerically.
   if (d.closed_form && laserJacobians(f, d)) {
     conditionOfInverse(d);
@@ -177,32 +203,24 @@ LoopStatus loopJacobians(const Task& task, int feature, const RobotData& robot, 
     vkcJacobian(task, feature, d);
     invertVkcJacobian(d);
   }
-
-  const bool with_q = parts == LoopParts::All;
   // J_q = J_L2(p) - J_L1(p)
   if (with_q) {
     frameJacobian(task.robot, robot, o2.link, p, d.Jq);
     if (o1.link >= 0) addJacobian(task.robot.chain(), robot.links, o1.link, p, -1.0, d.Jq);
   }
-  // J_u = J_mount2(p) - J_mount1(p)
-  d.Ju.setZero();
-  addJacobian(o2.chain, d.o2, o2.chain.size() - 1, p, 1.0, d.Ju);
-  addJacobian(o1.chain, d.o1, o1.chain.size() - 1, p, -1.0, d.Ju);
-
   if (!(d.rcond > task.consistency.singular_rcond)) {
     d.jinv_valid = false;
     return LoopStatus::Singular;
   }
-  if (d.m_rows == 0x3F) {
+  if (rows == 0x3F) {
     if (with_q) d.Mq.noalias() = d.Jinv.lazyProduct(d.Jq);  // 6x6 by 6xn: coefficient-based, no blocking
     d.Mu.noalias() = d.Jinv.lazyProduct(d.Ju);
     if ((with_q && !d.Mq.allFinite()) || !d.Mu.allFinite()) return LoopStatus::NonFinite;
   } else {
     for (int i = 0; i < 6; ++i) {
-      if (!(d.m_rows >> i & 1)) continue;
-      if (with_q) d.Mq.row(i).noalias() = d.Jinv.row(i).lazyProduct(d.Jq);
-      d.Mu.row(i).noalias() = d.Jinv.row(i).lazyProduct(d.Ju);
-      if ((with_q && !d.Mq.row(i).allFinite()) || !d.Mu.row(i).allFinite()) return LoopStatus::NonFinite;
+      if (!(rows >> i & 1)) continue;
+      const Vector6 r = d.Jinv.row(i).transpose();
+      if ((with_q && !productRows(r, i, d.Jq, d.Mq)) || !productRows(r, i, d.Ju, d.Mu)) return LoopStatus::NonFinite;
     }
   }
   return d.rcond < task.consistency.degraded_rcond ? LoopStatus::NearSingular : LoopStatus::Converged;

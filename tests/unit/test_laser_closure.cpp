@@ -99,6 +99,37 @@ TEST_P(LaserClosure, JacobianAndInverseEqualTheNumericalOnes) {
               worst_j, worst_inv);
 }
 
+// The rows the Controller asks for (LoopData::m_rows, h_rows) equal those of the full products;
+// the distance's row alone (H) comes from laserDistanceRow.
+TEST_P(LaserClosure, NarrowedRowsOfMqAndMuEqualTheFullProducts) {
+  const Task& t = tf_.task;
+  std::mt19937 rng(14);
+  RobotData rd(t.robot);
+  LoopData full(t, f_), part(t, f_);
+  part.m_rows = 0x03;  // x and y (alpha): the constraints' outputs
+  part.h_rows = 0x20;  // z: the distance
+  Eigen::VectorXd q, chiu;
+  double worst = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    ASSERT_TRUE(randomState(rng, q, chiu, rd, full));
+    part.chif = full.chif;
+    ASSERT_EQ(makeConsistent(t, f_, rd, chiu, full), LoopStatus::Converged);
+    ASSERT_EQ(makeConsistent(t, f_, rd, chiu, part), LoopStatus::Converged);
+    ASSERT_FALSE(isFailure(loopJacobians(t, f_, rd, full)));
+    ASSERT_FALSE(isFailure(loopJacobians(t, f_, rd, part, LoopParts::UncertaintyOnly)));
+    const double scale = full.Mu.cwiseAbs().maxCoeff();
+    worst = std::max(worst, (part.Mu.row(5) - full.Mu.row(5)).cwiseAbs().maxCoeff() / scale);
+    ASSERT_FALSE(isFailure(loopJacobians(t, f_, rd, part)));
+    for (int i : {0, 1}) {
+      worst = std::max(worst, (part.Mq.row(i) - full.Mq.row(i)).cwiseAbs().maxCoeff() / full.Mq.cwiseAbs().maxCoeff());
+      worst = std::max(worst, (part.Mu.row(i) - full.Mu.row(i)).cwiseAbs().maxCoeff() / scale);
+    }
+  }
+  EXPECT_LT(worst, 1e-13);
+  std::printf("[ closed   ] %s: narrowed rows of M_q, M_u equal the full products to %.2g of their largest entry\n",
+              GetParam().c_str(), worst);
+}
+
 // Of the two X-Y-Z branches and the turns by 2 pi, the closed form keeps the one of the
 // previous chi_f, as Gauss-Newton from there does.
 TEST_P(LaserClosure, KeepsTheEulerBranchAndTurnOfThePreviousChif) {

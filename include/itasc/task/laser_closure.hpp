@@ -58,4 +58,8 @@ namespace itasc {
 /// numerically, and reports the singularity.
 [[nodiscard]] bool laserJacobians(const VirtualKinematicChain& f, LoopData& d);
 
+/// The z row of J_vkc^-1 alone, -[n; z (d x n)] / (n.d) (see laserJacobians): what the distance
+/// reading's H needs. False where |n.d| <= 1e-12 (the beam grazes the surface).
+[[nodiscard]] bool laserDistanceRow(const VirtualKinematicChain& f, const LoopData& d, Vector6& row);
+
 }  // namespace itasc

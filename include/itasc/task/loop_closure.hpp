@@ -57,10 +57,14 @@ struct LoopData {
   std::array<int, 3> angular_block;  ///< the VKC's angularBlock(): how J_vkc is inverted
   bool closed_form;  ///< a laser feature with consistency.closed_form: makeConsistent solves in closed form
   /// The rows of M_q and M_u that loopJacobians computes (bit i: coordinate i of chi_f), all by
-  /// default. A user of the loop that reads only some rows (the Controller, for a loop closed in
-  /// closed form, which needs no warm start: its constraints' and measurements' coordinates) may
-  /// narrow it; the other rows are then left as they were.
+  /// default: m_rows for LoopParts::All, h_rows (of M_u) for LoopParts::UncertaintyOnly. A user
+  /// of the loop that reads only some rows may narrow them (the Controller, for a loop closed in
+  /// closed form, which needs no warm start: its constraints' coordinates for A and B, its
+  /// measurements' for H); the other rows are then left as they were. With h_rows the distance z
+  /// alone, a laser loop's UncertaintyOnly call computes J_u and that row only, by
+  /// laserDistanceRow: no J_vkc, inverse or rcond (Singular where the beam grazes the surface).
   std::uint8_t m_rows = 0x3F;
+  std::uint8_t h_rows = 0x3F;
   /// closeLaserLoop writes the angles of chi_f (the Euler angles, and alpha on a cylinder). A
   /// user that closes the loop again before anything reads them (the Controller's closure
   /// before the estimator's update, which reads z and the Jacobians only) may clear it: those
