@@ -25,7 +25,7 @@ ExtendedKalmanFilter::ExtendedKalmanFilter(const Eigen::VectorXd& mean, const Ei
   lambda_ = Eigen::VectorXd::Ones(n);
   dx_.resize(n);
   k_.resize(n);
-  u_.resize(n);
+  h_.resize(n);
   ph_.resize(n);
   tmp_.resize(n, n);
   HP_.resize(n, n);
@@ -77,22 +77,44 @@ void ExtendedKalmanFilter::predict(double dt, const Eigen::VectorXd& velocity) {
 }
 
 EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
+  // One body, compiled for the small state sizes of tasks at fixed size (unrolled, no loop
+  // bookkeeping) and for any other size at run-time size.
+  switch (x_.size()) {
+    case 1: return correctSized<1>(m);
+    case 2: return correctSized<2>(m);
+    case 3: return correctSized<3>(m);
+    case 4: return correctSized<4>(m);
+    case 5: return correctSized<5>(m);
+    case 6: return correctSized<6>(m);
+    case 7: return correctSized<7>(m);
+    case 8: return correctSized<8>(m);
+    default: return correctSized<Eigen::Dynamic>(m);
+  }
+}
+
+template <int N>
+EstimatorReport ExtendedKalmanFilter::correctSized(const LinearizedMeasurements& m) {
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Mat = Eigen::Matrix<double, N, N>;
+  const Eigen::Index n = x_.size();
+  Eigen::Map<Vec> x(x_.data(), n), x_prior(x_prior_.data(), n), dx(dx_.data(), n), k(k_.data(), n),
+      ph(ph_.data(), n), h(h_.data(), n);
+  Eigen::Map<Mat> P(P_.data(), n, n), P_prior(P_prior_.data(), n, n), information(information_.data(), n, n),
+      work(tmp_.data(), n, n);
   const Eigen::VectorXd& z = m.z;
   const Eigen::VectorXd& zhat = m.zhat;
-  const Eigen::MatrixXd& H = m.H;
   const Eigen::VectorXd& sigma = m.sigma;
   const Eigen::VectorXi& valid = m.valid;
-  const Eigen::Index n = x_.size();
   EstimatorReport rep;
   if (m.has_hessian) second_order_ratio_ = 0.0;
   if (m.relinearized) {  // a further iteration of this cycle's update: restart from its prior
-    x_ = x_prior_;
-    P_ = P_prior_;
-    dx_ = x_prior_ - m.x_lin;  // the prediction h(x_lin) + H (x - x_lin) at x = prior + dx
+    x = x_prior;
+    P = P_prior;
+    dx = x_prior - m.x_lin;  // the prediction h(x_lin) + H (x - x_lin) at x = prior + dx
   } else {
-    x_prior_ = x_;
-    P_prior_ = P_;
-    dx_.setZero();
+    x_prior = x;
+    P_prior = P;
+    dx.setZero();
   }
   // Sequential scalar updates with one linearisation (equivalent to the batch update for a
   // diagonal R): the prediction of later rows is moved by H_i dx, the change so far.
@@ -101,10 +123,10 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
       ++rep.skipped;
       continue;
     }
-    const auto h = H.row(i);
+    h = m.H.row(i).transpose();
     const double r = sigma[i] * sigma[i];
-    ph_.noalias() = P_.lazyProduct(h.transpose());
-    double s = h.dot(ph_) + r;
+    ph.noalias() = P.lazyProduct(h);
+    double s = h.dot(ph) + r;
     double bias = 0.0;
     if (m.has_hessian) {  // Gaussian second-order filter: E[z] and var[z] to second order
       const auto Hess = m.hessian.block(i * n, 0, n, n);
@@ -114,7 +136,7 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
       s += second;
       second_order_ratio_ = std::max(second_order_ratio_, second / r);
     }
-    const double nu = z[i] - zhat[i] - bias - h.dot(dx_);
+    const double nu = z[i] - zhat[i] - bias - h.dot(dx);
     if (!(s > 0) || !std::isfinite(s)) {
       ++rep.skipped;
       continue;
@@ -129,9 +151,9 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
       }
       // Lock-out: inflate P (and s) so that this reading lies on the gate, then use it.
       const double kappa = d2 / opt_.gate;
-      P_ *= kappa;
-      P_prior_ *= kappa;
-      ph_ *= kappa;
+      P *= kappa;
+      P_prior *= kappa;
+      ph *= kappa;
       s = (s - r) * kappa + r;
       d2 = nu * nu / s;
       gated_in_a_row = 0;
@@ -139,30 +161,21 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
     } else if (!m.relinearized) {
       gated_in_a_row = 0;
     }
-    k_ = ph_ / s;
-    x_.noalias() += k_ * nu;
-    dx_.noalias() += k_ * nu;
+    k = ph / s;
+    x.noalias() += k * nu;
+    dx.noalias() += k * nu;
     // Joseph form P = (I - k h) P (I - k h)^T + k r k^T, expanded for a scalar reading
     // (valid for any gain k, O(n^2)):
     //   P - k (P h)^T - (P h) k^T + (h P h^T + r) k k^T,
-    // written u u^T - (k (P h)^T + (P h) k^T) with u = sqrt(h P h^T + r) k, whose (i, j) and
-    // (j, i) entries round alike: P stays exactly symmetric.
-    const double s_lin = h.dot(ph_) + r;
-    u_ = std::sqrt(s_lin) * k_;
-    for (Eigen::Index c = 0; c < n; ++c) {
-      double* Pc = P_.data() + c * n;
-      const double uc = u_[c], kc = k_[c], phc = ph_[c];
-      for (Eigen::Index rr = 0; rr < n; ++rr) Pc[rr] += u_[rr] * uc - (k_[rr] * phc + ph_[rr] * kc);
-    }
+    // on the lower triangle, mirrored: P stays exactly symmetric.
+    const double s_lin = h.dot(ph) + r;
+    for (Eigen::Index c = 0; c < n; ++c)
+      for (Eigen::Index rr = c; rr < n; ++rr) P(c, rr) = P(rr, c) += -k[rr] * ph[c] - ph[rr] * k[c] + s_lin * k[rr] * k[c];
     rep.nis += d2;
     ++rep.used;
-    if (!m.relinearized) {  // the reading's information h^T h / r = g g^T, g = h / sigma
-      u_ = h.transpose() / sigma[i];
-      for (Eigen::Index c = 0; c < n; ++c) {
-        double* Ic = information_.data() + c * n;
-        for (Eigen::Index rr = 0; rr < n; ++rr) Ic[rr] += u_[rr] * u_[c];
-      }
-    }
+    if (!m.relinearized)  // the reading's information h^T h / r
+      for (Eigen::Index c = 0; c < n; ++c)
+        for (Eigen::Index rr = c; rr < n; ++rr) information(c, rr) = information(rr, c) += h[rr] * h[c] / r;
   }
   // Observability monitor (bounded: one n x n eigen-decomposition every observability_check).
   if (!m.relinearized && ++updates_since_check_ >= opt_.observability_check) {
@@ -173,21 +186,21 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
     const double top = std::max(ev[n - 1], 0.0);
     unseen_count_ = 0;
     unobservable_ = 0;
-    for (Eigen::Index k = 0; k < n && top > 0; ++k) {
-      if (ev[k] > opt_.observability_threshold * top) break;
-      unseen_.col(unseen_count_++) = info_vectors_.col(k);
+    for (Eigen::Index c = 0; c < n && top > 0; ++c) {
+      if (ev[c] > opt_.observability_threshold * top) break;
+      unseen_.col(unseen_count_++) = info_vectors_.col(c);
       for (Eigen::Index j = 0; j < n; ++j)
-        if (std::abs(info_vectors_(j, k)) > 0.3) unobservable_ |= (std::uint64_t{1} << j);
+        if (std::abs(info_vectors_(j, c)) > 0.3) unobservable_ |= (std::uint64_t{1} << j);
     }
   }
   rep.unobservable = unobservable_;
   if (rep.used == 0) return rep;
   // Clamp tiny variances, and check P stays finite and positive definite (P is symmetric).
-  for (Eigen::Index i = 0; i < P_.rows(); ++i) P_(i, i) = std::max(P_(i, i), opt_.min_variance);
-  tmp_ = P_;
-  if (!x_.allFinite() || !P_.allFinite() || !choleskyInPlace(tmp_)) {
-    x_ = x_prior_;
-    P_ = P_prior_;
+  for (Eigen::Index i = 0; i < n; ++i) P(i, i) = std::max(P(i, i), opt_.min_variance);
+  work = P;
+  if (!x.allFinite() || !P.allFinite() || !choleskyInPlace(work)) {
+    x = x_prior;
+    P = P_prior;
     rep.update_rejected = true;
     rep.used = 0;
   }

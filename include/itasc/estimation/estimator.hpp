@@ -148,7 +148,10 @@ class ExtendedKalmanFilter final : public Estimator {
   const EstimatorOptions& options() const { return opt_; }
 
  private:
-  Eigen::VectorXd x_, x_prior_, fading_, q_, dx_, k_, u_, ph_, lambda_;
+  template <int N>
+  EstimatorReport correctSized(const LinearizedMeasurements& m);  ///< correct() at state size N
+
+  Eigen::VectorXd x_, x_prior_, fading_, q_, dx_, k_, h_, ph_, lambda_;
   Eigen::MatrixXd P_, P_prior_, tmp_, HP_;
   double second_order_ratio_ = 0.0;
   std::vector<int> consecutive_gated_;

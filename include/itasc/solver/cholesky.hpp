@@ -10,8 +10,11 @@ namespace itasc {
 
 /// G = L L^T in place: L in the lower triangle (the upper one is left as it was, unread).
 /// Reads only the lower triangle of G. False where G is not (numerically) positive definite
-/// or not finite.
-inline bool choleskyInPlace(Eigen::Ref<Eigen::MatrixXd> G) {
+/// or not finite. Any square dense G (a fixed-size one unrolls); written through a const
+/// reference, the Eigen idiom that also takes a temporary Map or Ref.
+template <typename Derived>
+bool choleskyInPlace(const Eigen::MatrixBase<Derived>& G_) {
+  Eigen::MatrixBase<Derived>& G = const_cast<Eigen::MatrixBase<Derived>&>(G_);
   const Eigen::Index m = G.rows();
   for (Eigen::Index j = 0; j < m; ++j) {
     double d = G(j, j);
