@@ -96,7 +96,7 @@ template <int N>
 EstimatorReport ExtendedKalmanFilter::correctSized(const LinearizedMeasurements& m) {
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
-  const Eigen::Index n = x_.size();
+  const Eigen::Index n = N == Eigen::Dynamic ? x_.size() : N;  // a constant for the loops below
   Eigen::Map<Vec> x(x_.data(), n), x_prior(x_prior_.data(), n), dx(dx_.data(), n), k(k_.data(), n),
       ph(ph_.data(), n), h(h_.data(), n);
   Eigen::Map<Mat> P(P_.data(), n, n), P_prior(P_prior_.data(), n, n), information(information_.data(), n, n),
