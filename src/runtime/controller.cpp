@@ -39,6 +39,7 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
   validateTask(task_);
   const int n = task_.numJoints(), nu = task_.numUncertain(), m = task_.numConstraints();
   for (int f = 0; f < task_.numFeatures(); ++f) loops_.emplace_back(task_, f);
+  for (const LoopData& L : loops_) all_closed_form_ = all_closed_form_ && L.closed_form;
   loop_status_.assign(loops_.size(), LoopStatus::Converged);
   chif_unwarmed_.assign(loops_.size(), Vector6::Zero());
   q_remainder_.assign(loops_.size(), Vector6::Zero());
@@ -185,6 +186,18 @@ void Controller::consistency(CycleStatus& st) {
   // within O(|dq|^2 + |dchi_u|^2) of the solution. Only with M_q, M_u from that closure (the
   // loop's last Jacobians did not fail); a warm start after which Gauss-Newton fails is
   // retried from chi_f as it was.
+  if (all_closed_form_) {  // every loop in closed form: no warm start to prepare
+    for (int f = 0; f < task_.numFeatures(); ++f) {
+      const LoopStatus s = makeConsistent(task_, f, robot_data_, chiu_, loops_[static_cast<std::size_t>(f)]);
+      loop_status_[static_cast<std::size_t>(f)] = s;
+      if (severity(s) > severity(st.worst_loop)) {
+        st.worst_loop = s;
+        st.worst_loop_feature = f;
+      }
+    }
+    jacobians_fresh_ = false;
+    return;
+  }
   dq_ = q_now_ - q_consistent_;
   const bool move_q = dq_.cwiseAbs().maxCoeff() > 0;
   bool move_u = false;

@@ -80,7 +80,7 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
   vmax_ = velocity_limits * options.velocity_limit_factor;
   x_.resize(n_);
   dx_.resize(n_);
-  N_.resize(n_, n_);
+  N_.setIdentity(n_, n_);  // stays so with one level
 }
 
 bool VelocitySolver::solveWellConditioned(Level& L, double eps, double tol2) {
@@ -123,7 +123,7 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
     return rep;
   }
   x_.setZero();
-  N_.setIdentity();
+  if (levels_.size() > 1) N_.setIdentity();  // read by the levels after the first only
   int dof = n_;  // dimension of the remaining null space
   const double eps = opt_.damping_threshold, lmax2 = opt_.max_damping * opt_.max_damping;
   const double tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
@@ -144,7 +144,7 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
     else
       L.Atil.noalias() = L.Ahat.lazyProduct(N_);
     L.r = L.bhat;
-    L.r.noalias() -= L.Ahat.lazyProduct(x_);
+    if (!first) L.r.noalias() -= L.Ahat.lazyProduct(x_);  // x = 0 before the first level
     L.G.noalias() = L.Atil.lazyProduct(L.Atil.transpose());
     if (opt_.cholesky_fast_path && m > 0 && m <= dof && solveWellConditioned(L, eps, tol2)) {
       // sigma_min is known only to exceed the threshold: report the threshold (a bound).
