@@ -1,6 +1,7 @@
 #include "itasc/task/laser_closure.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -48,40 +49,68 @@ bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& 
     c_alpha = sz / r;
     s_alpha = -sy / r;
     x = p.x() + z * dir.x();
-    second = d.closed_form_angles ? nearestTurn(std::atan2(s_alpha, c_alpha), d.chif[1]) : d.chif[1];
+    second = d.chif[1];  // alpha: below, with the Euler angles
     // M = Rx(alpha)^T R_o1_o2: rows 1 and 2 turn.
     const Eigen::RowVector3d m1 = M.row(1), m2 = M.row(2);
     M.row(1) = c_alpha * m1 + s_alpha * m2;
     M.row(2) = c_alpha * m2 - s_alpha * m1;
   }
 
-  // Submotion II: the X-Y-Z Euler angles of M, the branch nearest the previous chi_f (where
-  // the angles are not written: the branch of the previous theta).
+  // Submotion II: the X-Y-Z Euler angles of M. Their cosines and sines on the branch of the
+  // previous theta, and (unless the angles are left as they were) the angles themselves.
   const double c_abs = std::sqrt(M(1, 2) * M(1, 2) + M(2, 2) * M(2, 2));
   if (!(c_abs > 1e-6)) return false;  // gimbal lock: the beam grazes the surface
   double sign = std::abs(nearestTurn(d.chif[3], 0.0)) <= 0.5 * M_PI ? 1.0 : -1.0;
+  double k = sign / c_abs;
+  // cos, sin of alpha (1 on the plane), phi, theta, psi
+  std::array<double, 8> cs = {c_alpha, s_alpha, k * M(2, 2), -k * M(1, 2), sign * c_abs, M(0, 2), k * M(0, 0), -k * M(0, 1)};
   double phi = d.chif[2], theta = d.chif[3], psi = d.chif[4];
+  int steps = d.angle_steps;
   if (d.closed_form_angles) {
-    const double phi0 = std::atan2(-M(1, 2), M(2, 2)), theta0 = std::atan2(M(0, 2), c_abs),
-                 psi0 = std::atan2(-M(0, 1), M(0, 0));
-    double best = std::numeric_limits<double>::infinity();
-    for (const double branch : {1.0, -1.0}) {
-      const double a = nearestTurn(branch > 0 ? phi0 : phi0 + M_PI, d.chif[2]);
-      const double b = nearestTurn(branch > 0 ? theta0 : M_PI - theta0, d.chif[3]);
-      const double c = nearestTurn(branch > 0 ? psi0 : psi0 + M_PI, d.chif[4]);
-      const double dist = std::max({std::abs(a - d.chif[2]), std::abs(b - d.chif[3]), std::abs(c - d.chif[4])});
-      if (dist < best) {
-        best = dist;
-        sign = branch;
-        phi = a;
-        theta = b;
-        psi = c;
-      }
+    // Each angle moved by the arcsine of the sine of its change since the last closure, while
+    // every change is below 1e-3 rad: asin(x) = x (1 + x^2/6 + 3 x^4/40) to 5e-23 rad, the
+    // branch and turns those of the last angles, no atan2. Every 1000 closures, and on a larger
+    // change, the angles are computed afresh (atan2) and the branch and turns chosen nearest.
+    const std::size_t first = cylinder ? 0 : 1;
+    // (Only from the angles that closure wrote: chi_f set from outside starts afresh.)
+    bool small = d.angle_steps >= 0 && d.angle_steps < 1000;
+    for (std::size_t j = first; small && j < 4; ++j) small = d.angle_ref[j] == d.chif[static_cast<Eigen::Index>(j) + 1];
+    std::array<double, 4> delta{};
+    for (std::size_t j = first; small && j < 4; ++j) {
+      const double c = cs[2 * j], sn = cs[2 * j + 1], cp = d.angle_cs[2 * j], sp = d.angle_cs[2 * j + 1];
+      const double sd = sn * cp - c * sp, cd = c * cp + sn * sp;
+      small = cd > 0 && std::abs(sd) < 1e-3;
+      delta[j] = sd * (1.0 + sd * sd * (1.0 / 6.0 + sd * sd * (3.0 / 40.0)));
     }
+    if (small) {
+      if (cylinder) second += delta[0];
+      phi += delta[1];
+      theta += delta[2];
+      psi += delta[3];
+    } else {
+      if (cylinder) second = nearestTurn(std::atan2(s_alpha, c_alpha), d.chif[1]);
+      const double phi0 = std::atan2(-M(1, 2), M(2, 2)), theta0 = std::atan2(M(0, 2), c_abs),
+                   psi0 = std::atan2(-M(0, 1), M(0, 0));
+      double best = std::numeric_limits<double>::infinity();
+      for (const double branch : {1.0, -1.0}) {  // the branch nearest the previous chi_f
+        const double a = nearestTurn(branch > 0 ? phi0 : phi0 + M_PI, d.chif[2]);
+        const double b = nearestTurn(branch > 0 ? theta0 : M_PI - theta0, d.chif[3]);
+        const double c = nearestTurn(branch > 0 ? psi0 : psi0 + M_PI, d.chif[4]);
+        const double dist = std::max({std::abs(a - d.chif[2]), std::abs(b - d.chif[3]), std::abs(c - d.chif[4])});
+        if (dist < best) {
+          best = dist;
+          sign = branch;
+          phi = a;
+          theta = b;
+          psi = c;
+        }
+      }
+      k = sign / c_abs;
+      cs = {c_alpha, s_alpha, k * M(2, 2), -k * M(1, 2), sign * c_abs, M(0, 2), k * M(0, 0), -k * M(0, 1)};
+    }
+    steps = small ? d.angle_steps + 1 : 0;
   }
-  const double k = sign / c_abs;  // cos and sin of the angles on that branch
-  const double c_phi = k * M(2, 2), s_phi = -k * M(1, 2), c_theta = sign * c_abs, s_theta = M(0, 2),
-               c_psi = k * M(0, 0), s_psi = -k * M(0, 1);
+  const double c_phi = cs[2], s_phi = cs[3], c_theta = cs[4], s_theta = cs[5], c_psi = cs[6], s_psi = cs[7];
 
   // The VKC's frames, composed as forwardKinematics does (virtual_kinematic_chain.cpp):
   //   plane     Tx(x) Ty(y)               Rx(phi) Ry(theta) Rz(psi) Tz(-z)
@@ -113,6 +142,11 @@ bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& 
   if (!(residual <= tolerance)) return false;  // the frames hold a chi_f not taken: the caller re-evaluates
   d.X_W_O2_vkc = X;
   d.chif << x, second, phi, theta, psi, z;
+  if (d.closed_form_angles) {  // what the next closure's changes refer to
+    d.angle_cs = cs;
+    d.angle_ref = {second, phi, theta, psi};
+    d.angle_steps = steps;
+  }
   d.residual = residual;
   return true;
 }

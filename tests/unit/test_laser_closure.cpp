@@ -130,6 +130,34 @@ TEST_P(LaserClosure, NarrowedRowsOfMqAndMuEqualTheFullProducts) {
               GetParam().c_str(), worst);
 }
 
+// Along a smooth motion the angles are moved by the arcsine series of their changes, with an
+// atan2 every 1000 closures: equal to the angles computed afresh at every closure.
+TEST_P(LaserClosure, AnglesMovedByTheirChangesEqualTheAnglesAfresh) {
+  const Task& t = tf_.task;
+  RobotData rd(t.robot);
+  LoopData moved(t, f_), afresh(t, f_);
+  const Eigen::VectorXd chiu = t.uncertaintyValues();
+  double worst = 0;
+  for (int k = 0; k < 2500; ++k) {
+    Eigen::VectorXd q = t.q0;
+    for (int i = 0; i < t.numJoints(); ++i) q[i] += 0.05 * std::sin(1e-3 * k * (1 + 0.3 * i));
+    forwardKinematics(t.robot, q, rd);
+    if (k == 0) {
+      moved.chif = afresh.chif = feature().initial;
+      ASSERT_EQ(makeConsistentIteratively(generous_, f_, rd, chiu, moved), LoopStatus::Converged);
+      afresh.chif = moved.chif;
+    }
+    ASSERT_EQ(makeConsistent(t, f_, rd, chiu, moved), LoopStatus::Converged) << k;
+    afresh.angle_steps = -1;  // atan2 every time
+    ASSERT_EQ(makeConsistent(t, f_, rd, chiu, afresh), LoopStatus::Converged) << k;
+    worst = std::max(worst, (moved.chif - afresh.chif).cwiseAbs().maxCoeff());
+  }
+  EXPECT_EQ(moved.angle_steps, 497) << "changes below 1e-3 rad: atan2 at closures 0, 1001, 2002";
+  EXPECT_LT(worst, 1e-13);
+  std::printf("[ closed   ] %s: angles by their changes over 2500 closures equal atan2's to %.2g rad\n",
+              GetParam().c_str(), worst);
+}
+
 // Of the two X-Y-Z branches and the turns by 2 pi, the closed form keeps the one of the
 // previous chi_f, as Gauss-Newton from there does.
 TEST_P(LaserClosure, KeepsTheEulerBranchAndTurnOfThePreviousChif) {

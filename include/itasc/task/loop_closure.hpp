@@ -70,6 +70,9 @@ struct LoopData {
   /// before the estimator's update, which reads z and the Jacobians only) may clear it: those
   /// coordinates then keep their previous values, which still choose the branch next time.
   bool closed_form_angles = true;
+  std::array<double, 8> angle_cs{};  ///< cos, sin of alpha, phi, theta, psi at the last closed form
+  std::array<double, 4> angle_ref{};  ///< the chi_f[1..4] it wrote with them
+  int angle_steps = -1;  ///< closed forms since the angles were last computed by atan2 (-1: never)
 
   LoopData(const Task& task, int feature);
 };
