@@ -92,15 +92,36 @@ EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
   }
 }
 
+namespace {
+// Work space of the update at state size N: on the stack at a fixed size (the compiler then
+// knows it aliases nothing), else the filter's own pre-allocated storage.
+template <int N>
+auto workVector(Eigen::VectorXd& storage) {
+  if constexpr (N == Eigen::Dynamic)
+    return Eigen::Map<Eigen::VectorXd>(storage.data(), storage.size());
+  else
+    return Eigen::Matrix<double, N, 1>();
+}
+template <int N>
+auto workMatrix(Eigen::MatrixXd& storage) {
+  if constexpr (N == Eigen::Dynamic)
+    return Eigen::Map<Eigen::MatrixXd>(storage.data(), storage.rows(), storage.cols());
+  else
+    return Eigen::Matrix<double, N, N>();
+}
+}  // namespace
+
 template <int N>
 EstimatorReport ExtendedKalmanFilter::correctSized(const LinearizedMeasurements& m) {
   using Vec = Eigen::Matrix<double, N, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
   const Eigen::Index n = N == Eigen::Dynamic ? x_.size() : N;  // a constant for the loops below
-  Eigen::Map<Vec> x(x_.data(), n), x_prior(x_prior_.data(), n), dx(dx_.data(), n), k(k_.data(), n),
-      ph(ph_.data(), n), h(h_.data(), n);
-  Eigen::Map<Mat> P(P_.data(), n, n), P_prior(P_prior_.data(), n, n), information(information_.data(), n, n),
-      work(tmp_.data(), n, n);
+  Eigen::Map<Vec> x(x_.data(), n), x_prior(x_prior_.data(), n), dx(dx_.data(), n);
+  Eigen::Map<Mat> P(P_.data(), n, n), P_prior(P_prior_.data(), n, n), information(information_.data(), n, n);
+  auto k = workVector<N>(k_);
+  auto ph = workVector<N>(ph_);
+  auto h = workVector<N>(h_);
+  auto work = workMatrix<N>(tmp_);
   const Eigen::VectorXd& z = m.z;
   const Eigen::VectorXd& zhat = m.zhat;
   const Eigen::VectorXd& sigma = m.sigma;
