@@ -68,8 +68,15 @@ void Trajectory::evaluate(double t, double& y, double& ydot) const {
       return;
     case Kind::Sine: {
       const double w = 2.0 * M_PI / period;
-      y = offset + amplitude * std::sin(w * t + phase);
-      ydot = amplitude * w * std::cos(w * t + phase);
+      double sn = 0, cs = 0;
+#ifdef __GLIBC__
+      ::sincos(w * t + phase, &sn, &cs);  // one argument reduction for both (the same values)
+#else
+      sn = std::sin(w * t + phase);
+      cs = std::cos(w * t + phase);
+#endif
+      y = offset + amplitude * sn;
+      ydot = amplitude * w * cs;
       return;
     }
     case Kind::Table: {
