@@ -48,14 +48,15 @@ void ExtendedKalmanFilter::reset(const Eigen::VectorXd& mean, const Eigen::Matri
 bool ExtendedKalmanFilter::restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
   if (mean.size() != x_.size() || covariance.rows() != P_.rows() || covariance.cols() != P_.cols()) return false;
   if (!mean.allFinite() || !covariance.allFinite()) return false;
-  tmp_ = covariance;
+  HP_ = covariance;  // its symmetric part, exactly symmetric from here on, is checked and kept
+  for (Eigen::Index c = 0; c < HP_.cols(); ++c)
+    for (Eigen::Index r = c + 1; r < HP_.rows(); ++r) HP_(c, r) = HP_(r, c) = 0.5 * (covariance(r, c) + covariance(c, r));
+  tmp_ = HP_;
   if (!choleskyInPlace(tmp_)) return false;
   x_ = mean;
-  P_ = covariance;
-  for (Eigen::Index c = 0; c < P_.cols(); ++c)  // exactly symmetric from here on
-    for (Eigen::Index r = c + 1; r < P_.rows(); ++r) P_(c, r) = P_(r, c) = 0.5 * (P_(r, c) + P_(c, r));
+  P_ = HP_;
   x_prior_ = mean;
-  P_prior_ = covariance;
+  P_prior_ = HP_;
   return true;
 }
 

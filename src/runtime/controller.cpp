@@ -94,6 +94,9 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
         constrained |= static_cast<std::uint8_t>(1u << c.output.coordinate);
     for (const Measurement& m : task_.measurements)
       if (m.feature == f) measured |= static_cast<std::uint8_t>(1u << m.coordinate);
+    // alpha (the cylinder's coordinate 1) and the Euler angles phi, theta, psi (2 to 4)
+    const std::uint8_t angles = task_.features[static_cast<std::size_t>(f)].type == FeatureType::LaserOnCylinder ? 0x1E : 0x1C;
+    angles_measured_.push_back((measured & angles) != 0);
     for (std::vector<LoopData>* v : {&loops_, &scratch_}) {
       if (v->empty() || !(*v)[static_cast<std::size_t>(f)].closed_form) continue;
       (*v)[static_cast<std::size_t>(f)].m_rows = constrained;
@@ -383,8 +386,9 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
 
   // Predictor, part 2: consistency of chi_f with (q, chi_u). With an estimator, these
   // Jacobians serve its linearisation only (M_u); A comes from those after the update.
-  // The angles of the loops closed in closed form wait for the closure after the update.
-  for (LoopData& L : loops_) L.closed_form_angles = !estimator_;
+  // The angles of the loops closed in closed form wait for the closure after the update,
+  // unless a measurement reads one of them.
+  for (std::size_t k = 0; k < loops_.size(); ++k) loops_[k].closed_form_angles = !estimator_ || angles_measured_[k];
   consistency(st);
   for (LoopData& L : loops_) L.closed_form_angles = true;
   jacobians(st, estimator_ ? LoopParts::UncertaintyOnly : LoopParts::All);

@@ -17,6 +17,7 @@ double nearestTurn(double a, double ref) { return a + kTwoPi * std::nearbyint((r
 }  // namespace
 
 bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& d) {
+  if (!d.chif.allFinite()) return false;  // no branch to choose from: the iterations report it
   const Pose& X1 = d.X_W_O1;  // the surface
   const Pose& X2 = d.X_W_O2;  // the laser, robot side
   Eigen::Matrix3d M;          // R_o1_o2, then R_f1_o2

@@ -46,7 +46,7 @@ TEST(ExtendedKalmanFilter, UpdateEqualsTheDenseBatchKalmanUpdate) {
   std::mt19937 rng(1);
   std::normal_distribution<double> g(0, 1);
   for (int trial = 0; trial < 200; ++trial) {
-    const int n = 2 + trial % 6, m = 1 + trial % 4;
+    const int n = 1 + trial % 11, m = 1 + trial % 4;  // fixed-size updates (1 to 8) and run-time size
     const Eigen::MatrixXd P = randomSpd(n, rng);
     Eigen::VectorXd x(n), z(m), sigma(m);
     Eigen::MatrixXd H(m, n);
@@ -67,6 +67,24 @@ TEST(ExtendedKalmanFilter, UpdateEqualsTheDenseBatchKalmanUpdate) {
     EXPECT_TRUE(matrixNear(ekf.mean(), xr, 1e-9)) << "trial " << trial;
     EXPECT_TRUE(matrixNear(ekf.covariance(), 0.5 * (Pr + Pr.transpose()), 1e-9)) << "trial " << trial;
   }
+}
+
+// restart keeps the symmetric part of the covariance it is given, checked positive definite;
+// where that part is not, it refuses and keeps the state.
+TEST(ExtendedKalmanFilter, RestartChecksAndKeepsTheSymmetricPart) {
+  ExtendedKalmanFilter ekf(Eigen::VectorXd::Zero(2), Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Ones(2),
+                           Eigen::VectorXd::Zero(2), 1, noGate());
+  Eigen::MatrixXd C(2, 2);
+  C << 1, 10, 0, 1;  // lower triangle positive definite, symmetric part [1 5; 5 1] indefinite
+  EXPECT_FALSE(ekf.restart(Eigen::VectorXd::Ones(2), C));
+  EXPECT_TRUE(matrixNear(ekf.covariance(), Eigen::MatrixXd::Identity(2, 2), 0.0));
+  EXPECT_TRUE(matrixNear(ekf.mean(), Eigen::VectorXd::Zero(2), 0.0));
+  C << 2, 0.4, 0.2, 1;
+  ASSERT_TRUE(ekf.restart(Eigen::VectorXd::Ones(2), C));
+  Eigen::MatrixXd S(2, 2);
+  S << 2, 0.3, 0.3, 1;
+  EXPECT_TRUE(matrixNear(ekf.covariance(), S, 1e-15));
+  EXPECT_EQ(ekf.covariance()(0, 1), ekf.covariance()(1, 0));
 }
 
 TEST(ExtendedKalmanFilter, FadingFactorAppliesPerFadingPeriodWhateverTheCycleTime) {

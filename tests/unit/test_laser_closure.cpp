@@ -7,6 +7,7 @@
 
 #include <Eigen/LU>
 
+#include "itasc/runtime/controller.hpp"
 #include "itasc/sim/simulator.hpp"
 #include "itasc/task/laser_closure.hpp"
 #include "task_fixtures.hpp"
@@ -209,6 +210,7 @@ TEST(LaserClosureFallback, MissesAndBackFacesAreLeftToTheIterations) {
       {"beam beside the barrel", "b", 0.8},
       {"laser inside the barrel", "b", 0.0, t.uncertaintyIndex("xu_b"), 0.55},
       {"laser below the plane", "a", 0.0, t.uncertaintyIndex("h_a"), 2.0},
+      {"a non-finite theta in chi_f", "a", 0.0, -2, 0.0},
   };
   for (const Case& c : cases) {
     const int f = t.featureIndex(c.feature);
@@ -218,14 +220,15 @@ TEST(LaserClosureFallback, MissesAndBackFacesAreLeftToTheIterations) {
     RobotData rd(t.robot);
     forwardKinematics(t.robot, q, rd);
     LoopData d(t, f), gn(t, f);
+    if (c.u == -2) d.chif[3] = gn.chif[3] = std::numeric_limits<double>::quiet_NaN();
     loopPoses(t, f, rd, chiu, d);
     const Vector6 before = d.chif;
     EXPECT_FALSE(closeLaserLoop(t.features[static_cast<std::size_t>(f)], t.consistency.tolerance, d)) << c.what;
-    EXPECT_TRUE(matrixNear(d.chif, before, 0.0)) << c.what;
+    EXPECT_TRUE(d.chif.cwiseEqual(before).count() + d.chif.array().isNaN().count() == 6) << c.what;
     const LoopStatus s = makeConsistent(t, f, rd, chiu, d);
     EXPECT_TRUE(isFailure(s)) << c.what << ": " << toString(s);
     EXPECT_EQ(s, makeConsistentIteratively(t, f, rd, chiu, gn)) << c.what;
-    EXPECT_TRUE(matrixNear(d.chif, gn.chif, 0.0)) << c.what;
+    EXPECT_TRUE(d.chif.cwiseEqual(gn.chif).count() + d.chif.array().isNaN().count() == 6) << c.what;
   }
 }
 
@@ -252,17 +255,68 @@ TEST(LaserClosureRun, Fig3EqualsTheRunWithGaussNewtonOnly) {
     });
     return tr;
   };
-  const Trace a = run(true), b = run(false);
-  ASSERT_EQ(a.qdot.size(), b.qdot.size());
+  auto compare = [&](const char* what) {
+    const Trace a = run(true), b = run(false);
+    ASSERT_EQ(a.qdot.size(), b.qdot.size());
+    double dqdot = 0, dmean = 0;
+    for (std::size_t k = 0; k < a.qdot.size(); ++k) {
+      dqdot = std::max(dqdot, (a.qdot[k] - b.qdot[k]).cwiseAbs().maxCoeff());
+      dmean = std::max(dmean, (a.mean[k] - b.mean[k]).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(dqdot, 1e-7) << what;
+    EXPECT_LT(dmean, 1e-8) << what;
+    std::printf("[ closed   ] fig3%s, 3 s: |qdot - Gauss-Newton run's| <= %.2g rad/s, |estimate - its| <= %.2g\n", what,
+                dqdot, dmean);
+  };
+  compare("");
+}
+
+// A measurement of an angle (the simulator senses distances only, so the Controller is fed
+// here: the robot's path and distances of a fig3 run, and readings of the barrel's alpha and of
+// laser a's phi): the closure before the update then writes the angles too, and the run equals
+// one with Gauss-Newton only.
+TEST(LaserClosureRun, MeasuredAnglesAreClosedBeforeTheUpdate) {
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  tf.simulation.duration = 1.0;
+  struct Input {
+    double t;
+    Eigen::VectorXd q, z;
+  };
+  std::vector<Input> inputs;
+  {
+    Simulator sim(tf.task, tf.simulation);
+    sim.run([&](const StepRecord& r) { inputs.push_back({r.t, *r.q_meas, *r.z}); });
+  }
+  Task task = tf.task;
+  for (const char* of : {"b.alpha", "a.phi"}) {
+    Measurement m;
+    m.name = of;
+    m.feature = task.featureIndex(std::string(of, 1));
+    m.coordinate = task.features[static_cast<std::size_t>(m.feature)].coordinateIndex(of + 2);
+    m.sigma = 0.01;
+    m.min_range = -10;
+    m.max_range = 10;
+    task.measurements.push_back(m);
+  }
+  Task iterative = task;
+  iterative.consistency.closed_form = false;
+  iterative.consistency.tolerance = 1e-15;
+  Controller closed(task), reference(iterative);
+  Eigen::VectorXd z(4), qa(task.numJoints()), qb(task.numJoints());
   double dqdot = 0, dmean = 0;
-  for (std::size_t k = 0; k < a.qdot.size(); ++k) {
-    dqdot = std::max(dqdot, (a.qdot[k] - b.qdot[k]).cwiseAbs().maxCoeff());
-    dmean = std::max(dmean, (a.mean[k] - b.mean[k]).cwiseAbs().maxCoeff());
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    // readings: the distances, and angles near the model's (the reference loop's, offset)
+    z << inputs[k].z[0], inputs[k].z[1], reference.chif(1)[1] + 2e-3 * std::sin(0.01 * k),
+        reference.chif(0)[2] - 1e-3 * std::cos(0.01 * k);
+    (void)closed.step(inputs[k].t, inputs[k].q, z, qa);
+    (void)reference.step(inputs[k].t, inputs[k].q, z, qb);
+    dqdot = std::max(dqdot, (qa - qb).cwiseAbs().maxCoeff());
+    dmean = std::max(dmean, (closed.estimator()->mean() - reference.estimator()->mean()).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(dqdot, 1e-7);
   EXPECT_LT(dmean, 1e-8);
-  std::printf("[ closed   ] fig3, 3 s: |qdot - Gauss-Newton run's| <= %.2g rad/s, |estimate - its| <= %.2g\n", dqdot,
-              dmean);
+  std::printf("[ closed   ] fig3 with alpha and phi measured, 1 s: |qdot - Gauss-Newton's| <= %.2g rad/s, "
+              "|estimate - its| <= %.2g\n", dqdot, dmean);
 }
 
 }  // namespace

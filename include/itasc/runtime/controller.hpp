@@ -85,6 +85,7 @@ class Controller {
   RobotData robot_data_;
   std::vector<LoopData> loops_;
   bool all_closed_form_ = true;  // every loop solved in closed form: no warm starts
+  std::vector<char> angles_measured_;  // per loop: a measurement reads an angle of its chi_f
   std::vector<LoopStatus> loop_status_;  // of the last consistency step, per feature
   // The concrete (final) filter: the cycle calls it without virtual dispatch; users see the
   // Estimator interface through estimator().

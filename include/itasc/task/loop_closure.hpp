@@ -62,13 +62,16 @@ struct LoopData {
   /// closed form, which needs no warm start: its constraints' coordinates for A and B, its
   /// measurements' for H); the other rows are then left as they were. With h_rows the distance z
   /// alone, a laser loop's UncertaintyOnly call computes J_u and that row only, by
-  /// laserDistanceRow: no J_vkc, inverse or rcond (Singular where the beam grazes the surface).
+  /// laserDistanceRow: no J_vkc, inverse or rcond, so it reports Singular only where the beam
+  /// grazes the surface (|n.d| <= 1e-12) and never NearSingular; the LoopParts::All call after
+  /// the update reports both from the rcond, as before, and Jinv is that call's.
   std::uint8_t m_rows = 0x3F;
   std::uint8_t h_rows = 0x3F;
   /// closeLaserLoop writes the angles of chi_f (the Euler angles, and alpha on a cylinder). A
   /// user that closes the loop again before anything reads them (the Controller's closure
-  /// before the estimator's update, which reads z and the Jacobians only) may clear it: those
-  /// coordinates then keep their previous values, which still choose the branch next time.
+  /// before the estimator's update, where no measurement reads an angle: the update reads the
+  /// measured coordinates and the Jacobians) may clear it: those coordinates then keep their
+  /// previous values, which still choose the branch next time.
   bool closed_form_angles = true;
   std::array<double, 8> angle_cs{};  ///< cos, sin of alpha, phi, theta, psi at the last closed form
   std::array<double, 4> angle_ref{};  ///< the chi_f[1..4] it wrote with them
