@@ -179,7 +179,9 @@ TEST_P(LoopClosure, VkcJacobianInversesEqualAFullyPivotedLu) {
     worst_gj = std::max(worst_gj, (gj - ref).cwiseAbs().maxCoeff() / tol);
     worst_loop = std::max(worst_loop, (d.Jinv - ref).cwiseAbs().maxCoeff() / tol);
     // A laser loop inverts in closed form (laserJacobians), every other by blocks.
-    if (!d.closed_form) EXPECT_TRUE(matrixNear(d.Jinv, blocks, 0.0)) << "the loop inverts by blocks, trial " << trial;
+    if (!d.closed_form) {
+      EXPECT_TRUE(matrixNear(d.Jinv, blocks, 0.0)) << "the loop inverts by blocks, trial " << trial;
+    }
   }
   EXPECT_LT(worst_blocks, 1.0);
   EXPECT_LT(worst_gj, 1.0);
