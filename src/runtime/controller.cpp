@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "itasc/error.hpp"
+#include "itasc/task/laser_closure.hpp"
 
 namespace itasc {
 
@@ -32,6 +33,14 @@ int severity(LoopStatus s) {
     case LoopStatus::NonFinite: return 5;
   }
   return 5;
+}
+
+// The cycle's worst loop so far, with the feature it belongs to.
+void noteWorst(CycleStatus& st, LoopStatus s, int feature) {
+  if (severity(s) > severity(st.worst_loop)) {
+    st.worst_loop = s;
+    st.worst_loop_feature = feature;
+  }
 }
 }  // namespace
 
@@ -94,9 +103,7 @@ Controller::Controller(const Task& task) : task_(task), robot_data_(task_.robot)
         constrained |= static_cast<std::uint8_t>(1u << c.output.coordinate);
     for (const Measurement& m : task_.measurements)
       if (m.feature == f) measured |= static_cast<std::uint8_t>(1u << m.coordinate);
-    // alpha (the cylinder's coordinate 1) and the Euler angles phi, theta, psi (2 to 4)
-    const std::uint8_t angles = task_.features[static_cast<std::size_t>(f)].type == FeatureType::LaserOnCylinder ? 0x1E : 0x1C;
-    angles_measured_.push_back((measured & angles) != 0);
+    angles_measured_.push_back((measured & laserAngleCoordinates(task_.features[static_cast<std::size_t>(f)])) != 0);
     for (std::vector<LoopData>* v : {&loops_, &scratch_}) {
       if (v->empty() || !(*v)[static_cast<std::size_t>(f)].closed_form) continue;
       (*v)[static_cast<std::size_t>(f)].m_rows = constrained;
@@ -193,10 +200,7 @@ void Controller::consistency(CycleStatus& st) {
     for (int f = 0; f < task_.numFeatures(); ++f) {
       const LoopStatus s = makeConsistent(task_, f, robot_data_, chiu_, loops_[static_cast<std::size_t>(f)]);
       loop_status_[static_cast<std::size_t>(f)] = s;
-      if (severity(s) > severity(st.worst_loop)) {
-        st.worst_loop = s;
-        st.worst_loop_feature = f;
-      }
+      noteWorst(st, s, f);
     }
     jacobians_fresh_ = false;
     return;
@@ -243,10 +247,7 @@ void Controller::consistency(CycleStatus& st) {
       q_remainder_valid_[k] = ok;
     }
     loop_status_[k] = s;
-    if (severity(s) > severity(st.worst_loop)) {
-      st.worst_loop = s;
-      st.worst_loop_feature = f;
-    }
+    noteWorst(st, s, f);
   }
   if (move_q && !move_u) dq_last_ = dq_;
   q_consistent_ = q_now_;
@@ -261,10 +262,7 @@ void Controller::jacobians(CycleStatus& st, LoopParts parts) {
     const LoopStatus s = loopJacobians(task_, f, robot_data_, loops_[static_cast<std::size_t>(f)], parts);
     mu_valid_[static_cast<std::size_t>(f)] = !isFailure(s);  // M_u updated and finite
     if (parts == LoopParts::All) mq_valid_[static_cast<std::size_t>(f)] = !isFailure(s);
-    if (severity(s) > severity(st.worst_loop)) {
-      st.worst_loop = s;
-      st.worst_loop_feature = f;
-    }
+    noteWorst(st, s, f);
     const auto& fe = task_.features[static_cast<std::size_t>(f)];
     if (fe.isLaser() && !(loops_[static_cast<std::size_t>(f)].chif[5] > 0)) st.laser_behind = true;
   }

@@ -72,7 +72,7 @@ bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& 
     // every change is below 1e-3 rad: asin(x) = x (1 + x^2/6 + 3 x^4/40) to 5e-23 rad, the
     // branch and turns those of the last angles, no atan2. Every 1000 closures, and on a larger
     // change, the angles are computed afresh (atan2) and the branch and turns chosen nearest.
-    const std::size_t first = cylinder ? 0 : 1;
+    const std::size_t first = cylinder ? 0 : 1;  // alpha is an angle on the cylinder only (laserAngleCoordinates)
     // (Only from the angles that closure wrote: chi_f set from outside starts afresh.)
     bool small = d.angle_steps >= 0 && d.angle_steps < 1000;
     for (std::size_t j = first; small && j < 4; ++j) small = d.angle_ref[j] == d.chif[static_cast<Eigen::Index>(j) + 1];
@@ -152,6 +152,10 @@ bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& 
   return true;
 }
 
+std::uint8_t laserAngleCoordinates(const VirtualKinematicChain& f) {
+  return f.type == FeatureType::LaserOnCylinder ? 0x1E : 0x1C;  // alpha (1); phi, theta, psi (2 to 4)
+}
+
 bool laserDistanceRow(const VirtualKinematicChain& f, const LoopData& d, Vector6& row) {
   const std::vector<Pose>& F = d.vkc.X_W_frame;
   const std::size_t i_f1 = f.type == FeatureType::LaserOnCylinder ? 2 : 1;  // f1: the spot, z along the normal
@@ -169,14 +173,13 @@ bool laserJacobians(const VirtualKinematicChain& f, LoopData& d) {
   const std::size_t i_f1 = cylinder ? 2 : 1;  // the frame f1: the spot, z along the normal
   const Pose& f1 = F[i_f1];
   const Pose& o2 = F[i_f1 + 4];
-  const Eigen::Vector3d e1 = F[0].R.col(0), n = f1.R.col(2), dir = o2.R.col(2);
+  const Eigen::Vector3d e1 = F[0].R.col(0), dir = o2.R.col(2);
   const Eigen::Vector3d a1 = F[i_f1 + 1].R.col(0), a2 = F[i_f1 + 2].R.col(1), a3 = F[i_f1 + 3].R.col(2);
   const Eigen::Vector3d r = o2.p - f1.p;  // p - s = -z d
   const double z = d.chif[5];
-  const double nd = n.dot(dir);
   const Eigen::Vector3d a23 = a2.cross(a3);
   const double D = a1.dot(a23);
-  if (!(std::abs(nd) > 1e-12 && std::abs(D) > 1e-12)) return false;
+  if (!(std::abs(D) > 1e-12)) return false;  // |n.d| is checked by laserDistanceRow
 
   // J_vkc: [a x (p - o); a] for a rotation about a through o, [a; 0] for a translation along a.
   Matrix6& J = d.J_vkc;

@@ -1,6 +1,7 @@
 #pragma once
 // Tasks for the tests, written as YAML so they exercise the same path users take.
 
+#include <random>
 #include <string>
 
 #include "itasc/io/task_file.hpp"
@@ -10,6 +11,16 @@ namespace itasc::test {
 
 inline TaskFile taskFromYaml(const std::string& yaml) {
   return parseTaskFile(yaml, "<test>", sourceDir() + "/examples");
+}
+
+/// A random state near the task's start: q = q0 + 0.15 U(-1, 1) per joint, chi_u = its values
+/// + 0.02 U(-1, 1) per coordinate.
+inline void drawNearStart(const Task& t, std::mt19937& rng, Eigen::VectorXd& q, Eigen::VectorXd& chiu) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  q = t.q0;
+  for (int i = 0; i < t.numJoints(); ++i) q[i] += 0.15 * u(rng);
+  chiu = t.uncertaintyValues();
+  for (int i = 0; i < t.numUncertain(); ++i) chiu[i] += 0.02 * u(rng);
 }
 
 /// The laser scene of examples/laser_tracing_known.yaml, with every geometric parameter an

@@ -29,12 +29,8 @@ class LaserClosure : public ::testing::TestWithParam<std::string> {
   // feature's initial guess; d holds that solution.
   bool randomState(std::mt19937& rng, Eigen::VectorXd& q, Eigen::VectorXd& chiu, RobotData& rd, LoopData& d) {
     const Task& t = tf_.task;
-    std::uniform_real_distribution<double> u(-1, 1);
     for (int attempt = 0; attempt < 20; ++attempt) {
-      q = t.q0;
-      for (int i = 0; i < t.numJoints(); ++i) q[i] += 0.15 * u(rng);
-      chiu = t.uncertaintyValues();
-      for (int i = 0; i < t.numUncertain(); ++i) chiu[i] += 0.02 * u(rng);
+      drawNearStart(t, rng, q, chiu);
       forwardKinematics(t.robot, q, rd);
       d.chif = feature().initial;
       if (makeConsistentIteratively(generous_, f_, rd, chiu, d) == LoopStatus::Converged) return true;
@@ -110,7 +106,7 @@ TEST_P(LaserClosure, NarrowedRowsOfMqAndMuEqualTheFullProducts) {
   part.m_rows = 0x03;  // x and y (alpha): the constraints' outputs
   part.h_rows = 0x20;  // z: the distance
   Eigen::VectorXd q, chiu;
-  double worst = 0;
+  double worst = 0, worst_fd = 0;
   for (int trial = 0; trial < 200; ++trial) {
     ASSERT_TRUE(randomState(rng, q, chiu, rd, full));
     part.chif = full.chif;
@@ -120,6 +116,20 @@ TEST_P(LaserClosure, NarrowedRowsOfMqAndMuEqualTheFullProducts) {
     ASSERT_FALSE(isFailure(loopJacobians(t, f_, rd, part, LoopParts::UncertaintyOnly)));
     const double scale = full.Mu.cwiseAbs().maxCoeff();
     worst = std::max(worst, (part.Mu.row(5) - full.Mu.row(5)).cwiseAbs().maxCoeff() / scale);
+    // The distance's row (H) against central differences of the closed loop's z.
+    for (int i = 0; i < t.numUncertain(); ++i) {
+      const double h = 1e-6;
+      LoopData fd(t, f_);
+      Eigen::VectorXd up = chiu, um = chiu;
+      up[i] += h;
+      um[i] -= h;
+      fd.chif = part.chif;
+      ASSERT_EQ(makeConsistent(t, f_, rd, up, fd), LoopStatus::Converged);
+      const double zp = fd.chif[5];
+      fd.chif = part.chif;
+      ASSERT_EQ(makeConsistent(t, f_, rd, um, fd), LoopStatus::Converged);
+      worst_fd = std::max(worst_fd, std::abs((zp - fd.chif[5]) / (2 * h) - part.Mu(5, i)));
+    }
     ASSERT_FALSE(isFailure(loopJacobians(t, f_, rd, part)));
     for (int i : {0, 1}) {
       worst = std::max(worst, (part.Mq.row(i) - full.Mq.row(i)).cwiseAbs().maxCoeff() / full.Mq.cwiseAbs().maxCoeff());
@@ -127,8 +137,10 @@ TEST_P(LaserClosure, NarrowedRowsOfMqAndMuEqualTheFullProducts) {
     }
   }
   EXPECT_LT(worst, 1e-13);
-  std::printf("[ closed   ] %s: narrowed rows of M_q, M_u equal the full products to %.2g of their largest entry\n",
-              GetParam().c_str(), worst);
+  EXPECT_LT(worst_fd, 1e-6);
+  std::printf("[ closed   ] %s: narrowed rows of M_q, M_u equal the full products to %.2g of their largest entry; "
+              "H (z row) equals central differences to %.2g\n",
+              GetParam().c_str(), worst, worst_fd);
 }
 
 // Along a smooth motion the angles are moved by the arcsine series of their changes, with an

@@ -44,11 +44,7 @@ class LoopClosure : public ::testing::TestWithParam<std::string> {
   }
   bool tryRandomConsistentState(std::mt19937& rng, State& s, LoopData& d, RobotData& rd) {
     const Task& t = tf_.task;
-    std::uniform_real_distribution<double> u(-1, 1);
-    s.q = t.q0;
-    for (int i = 0; i < t.numJoints(); ++i) s.q[i] += 0.15 * u(rng);
-    s.chiu = t.uncertaintyValues();
-    for (int i = 0; i < t.numUncertain(); ++i) s.chiu[i] += 0.02 * u(rng);
+    drawNearStart(t, rng, s.q, s.chiu);
     forwardKinematics(t.robot, s.q, rd);
     Task generous = t;
     generous.consistency.max_iterations = 100;

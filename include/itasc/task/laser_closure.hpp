@@ -58,6 +58,11 @@ namespace itasc {
 /// numerically, and reports the singularity.
 [[nodiscard]] bool laserJacobians(const VirtualKinematicChain& f, LoopData& d);
 
+/// The coordinates of chi_f that closeLaserLoop writes as angles (bit i: coordinate i), those
+/// it leaves as they were with d.closed_form_angles cleared: phi, theta, psi, and alpha on a
+/// cylinder.
+std::uint8_t laserAngleCoordinates(const VirtualKinematicChain& f);
+
 /// The z row of J_vkc^-1 alone, -[n; z (d x n)] / (n.d) (see laserJacobians): what the distance
 /// reading's H needs. False where |n.d| <= 1e-12 (the beam grazes the surface).
 [[nodiscard]] bool laserDistanceRow(const VirtualKinematicChain& f, const LoopData& d, Vector6& row);
