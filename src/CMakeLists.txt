@@ -11,6 +11,11 @@ add_library(itasc
   solver/velocity_solver.cpp
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp
+  task/measurement_model.cpp
+  runtime/loop_set.cpp
+  runtime/estimation_stage.cpp
+  runtime/task_rows.cpp
+  runtime/safety_filter.cpp
   runtime/controller.cpp
   runtime/startup_batch.cpp
   io/task_file.cpp

@@ -77,6 +77,34 @@ void ExtendedKalmanFilter::predict(double dt, const Eigen::VectorXd& velocity) {
   P_.diagonal() += dt * q_;
 }
 
+EstimatorReport ExtendedKalmanFilter::correct(MeasurementFunction& h, LinearizedMeasurements& m) {
+  using SO = EstimatorOptions::SecondOrder;
+  const bool due = opt_.second_order == SO::On ||
+                   (opt_.second_order == SO::Auto && (second_order_ratio_ > opt_.second_order_threshold ||
+                                                      cycles_since_hessian_ >= opt_.second_order_recheck));
+  m.has_hessian = due && m.valid.any();
+  if (m.has_hessian) cycles_since_hessian_ = 0;
+  else ++cycles_since_hessian_;
+  m.relinearized = false;
+  if (!h.linearize(x_, m.has_hessian, m)) {  // no model at the mean: nothing to update with
+    EstimatorReport none;
+    for (Eigen::Index j = 0; j < m.valid.size(); ++j) none.skipped += m.valid[j] != 0;
+    return none;
+  }
+  EstimatorReport rep = correct(static_cast<const LinearizedMeasurements&>(m));
+  // Iterated update while the measurement model is markedly non-linear over the uncertainty:
+  // re-linearise at the new estimate and redo the update from the prior (Gauss-Newton on the MAP).
+  if (!m.has_hessian || second_order_ratio_ <= opt_.second_order_threshold) return rep;
+  for (int it = 1; it < opt_.iterations && rep.used > 0; ++it) {
+    m.x_lin = x_;
+    if (!h.linearize(m.x_lin, true, m)) break;
+    m.relinearized = true;
+    rep = correct(static_cast<const LinearizedMeasurements&>(m));
+    if ((x_ - m.x_lin).cwiseAbs().maxCoeff() < 1e-10) break;
+  }
+  return rep;
+}
+
 EstimatorReport ExtendedKalmanFilter::correct(const LinearizedMeasurements& m) {
   // One body, compiled for the small state sizes of tasks at fixed size (unrolled, no loop
   // bookkeeping) and for any other size at run-time size.

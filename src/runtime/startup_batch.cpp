@@ -6,12 +6,12 @@
 
 namespace itasc {
 
-StartupBatch::StartupBatch(const Task& task, std::vector<int> estimated, int samples, int per_cycle, double gate)
-    : task_(task), est_(std::move(estimated)), samples_(samples), per_cycle_(per_cycle), gate_(gate), rd_(task_.robot) {
+StartupBatch::StartupBatch(const Task& task, const MeasurementModel& model, int samples, int per_cycle, double gate)
+    : task_(task), model_(model), est_(model.estimated()), samples_(samples), per_cycle_(per_cycle), gate_(gate), rd_(task_.robot) {
   // The last pass starts with `samples` stored and gains one per cycle while it works through
   // per_cycle: it catches up within samples / (per_cycle - 1) cycles.
   capacity_ = samples_ + samples_ / std::max(per_cycle_ - 1, 1) + 2;
-  const int n = task_.numJoints(), nz = static_cast<int>(task_.measurements.size());
+  const int n = task_.numJoints(), nz = model_.size();
   const Eigen::Index ne = static_cast<Eigen::Index>(est_.size());
   q_.assign(static_cast<std::size_t>(capacity_), Eigen::VectorXd::Zero(n));
   z_.setZero(nz, capacity_);
@@ -73,21 +73,19 @@ void StartupBatch::process(int k) {
   for (int f = 0; f < task_.numFeatures(); ++f) {
     LoopData& L = loops_[static_cast<std::size_t>(f)];
     L.chif = chif_[static_cast<std::size_t>(f)].col(k);
-    const LoopStatus s = makeConsistent(task_, f, rd_, chiu_lin_, L);
-    bool ok = !isFailure(s) && s != LoopStatus::NotConverged;
-    if (ok) ok = !isFailure(loopJacobians(task_, f, rd_, L, LoopParts::UncertaintyOnly));
+    const LoopStatus s = model_.close(f, rd_, chiu_lin_, L);
+    const bool ok = !isFailure(s) && s != LoopStatus::NotConverged;
     if (ok) chif_[static_cast<std::size_t>(f)].col(k) = L.chif;  // a better warm start for the next pass
     loop_ok_[static_cast<std::size_t>(f)] = ok;
   }
   const Eigen::Index ne = x_lin_.size();
-  for (std::size_t j = 0; j < task_.measurements.size(); ++j) {
-    const Measurement& m = task_.measurements[j];
-    const Eigen::Index jj = static_cast<Eigen::Index>(j);
+  for (int j = 0; j < model_.size(); ++j) {
+    const Measurement& m = task_.measurements[static_cast<std::size_t>(j)];
+    const Eigen::Index jj = j;
     if (!valid_(jj, k) || !loop_ok_[static_cast<std::size_t>(m.feature)]) continue;
     const double w = 1.0 / (m.sigma * m.sigma);
-    const LoopData& L = loops_[static_cast<std::size_t>(m.feature)];
-    for (Eigen::Index i = 0; i < ne; ++i) h_[i] = L.Mu(m.coordinate, est_[static_cast<std::size_t>(i)]);
-    const double r = z_(jj, k) - L.chif[m.coordinate];
+    model_.gradient(j, loops_, h_);
+    const double r = z_(jj, k) - model_.predict(j, loops_);
     ph_.noalias() = P_gate_.lazyProduct(h_);
     const double s = h_.dot(ph_) + m.sigma * m.sigma;
     if (!std::isfinite(r) || !(r * r <= gate_ * s)) continue;  // an outlier against the last pass

@@ -1,6 +1,7 @@
 #include "itasc/task/loop_closure.hpp"
 
 #include <cmath>
+#include <string>
 
 #include "itasc/kinematics/inverse6.hpp"
 #include "itasc/task/laser_closure.hpp"
@@ -114,8 +115,23 @@ double invertVkcJacobian(LoopData& d) {
 }
 }  // namespace
 
+bool spotBehindSensor(const VirtualKinematicChain& f, const Vector6& chif) { return f.isLaser() && !(chif[5] > 0); }
+
+std::string physicalProblem(const VirtualKinematicChain& f, const Vector6& chif) {
+  if (!spotBehindSensor(f, chif)) return "";
+  return "the laser's spot lies behind the laser (z = " + std::to_string(chif[5]) + " m)";
+}
+
+bool closedPhysically(const VirtualKinematicChain& f, LoopStatus s, const Vector6& chif) {
+  return (s == LoopStatus::Converged || s == LoopStatus::NearSingular) && !spotBehindSensor(f, chif);
+}
+
+std::uint8_t closedFormAngleCoordinates(const VirtualKinematicChain& f) {
+  return f.isLaser() ? laserAngleCoordinates(f) : 0;
+}
+
 LoopStatus makeConsistent(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu,
-                          LoopData& d) {
+                          LoopData& d, int max_iterations) {
   if (d.closed_form) {
     objectPoses(task, feature, robot, chiu, d);
     if (closeLaserLoop(task.features[static_cast<std::size_t>(feature)], task.consistency.tolerance, d)) {
@@ -123,12 +139,13 @@ LoopStatus makeConsistent(const Task& task, int feature, const RobotData& robot,
       return LoopStatus::Converged;
     }
   }
-  return makeConsistentIteratively(task, feature, robot, chiu, d);
+  return makeConsistentIteratively(task, feature, robot, chiu, d, max_iterations);
 }
 
 LoopStatus makeConsistentIteratively(const Task& task, int feature, const RobotData& robot,
-                                     const Eigen::VectorXd& chiu, LoopData& d) {
+                                     const Eigen::VectorXd& chiu, LoopData& d, int max_iterations) {
   const ConsistencyOptions& opt = task.consistency;
+  const int cap = max_iterations > 0 ? max_iterations : opt.max_iterations;
   const Vector6 chif_start = d.chif;
   loopPoses(task, feature, robot, chiu, d);
   Vector6 e = poseError(d.X_W_O2_vkc, d.X_W_O2);
@@ -139,7 +156,7 @@ LoopStatus makeConsistentIteratively(const Task& task, int feature, const RobotD
     return LoopStatus::NonFinite;
   }
   bool chord = d.jinv_valid;  // try the last inverse first
-  while (d.residual > opt.tolerance && d.iterations < opt.max_iterations) {
+  while (d.residual > opt.tolerance && d.iterations < cap) {
     if (!chord) {
       vkcJacobian(task, feature, d);
       if (!(invertVkcJacobian(d) > opt.singular_rcond)) {

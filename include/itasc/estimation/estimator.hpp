@@ -17,9 +17,12 @@
 //                 them the EKF takes successive near-identical readings for independent
 //                 information along a turning H and becomes overconfident.
 //
-// The runtime makes chi_f consistent with (q, x) before and after correct(), so an
-// implementation only sees (z, zhat, H): an iterated EKF, a UKF or a particle filter can
-// implement the same interface. No method allocates or throws after construction.
+// An estimator sees the measurement equation z = h(x) + v through a MeasurementFunction: it
+// may evaluate h, H and the Hessians at any x, as often as it needs in a cycle (the EKF at its
+// mean, and again at each iterate of the iterated update; a UKF at its sigma points; a
+// smoother over a window). The runtime implements it through the position loops
+// (task/measurement_model.hpp) and makes chi_f consistent with (q, x) before and after
+// correct(). No method allocates or throws after construction.
 
 #include <cstdint>
 #include <string>
@@ -27,6 +30,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
+
+#include "itasc/estimation/estimator_options.hpp"
 
 namespace itasc {
 
@@ -70,40 +75,14 @@ struct LinearizedMeasurements {
   }
 };
 
-struct EstimatorOptions {
-  /// Mahalanobis gate on each scalar innovation: rejected if nu^2 / S > gate (default 16,
-  /// i.e. 4 sigma; a consistent filter rejects 6e-5 of good readings).
-  double gate = 16.0;
-  /// Gate lock-out: after this many consecutive gated readings of one measurement the filter,
-  /// not the sensor, is taken to be wrong (overconfident): P is inflated by nu^2 / (gate S)
-  /// so that the reading lies on the gate, and it is used (adaptive fading, Bar-Shalom).
-  int lockout = 250;
-  /// Observability monitor: information of the readings accumulated with this time constant
-  /// (s), checked every `observability_check` updates; a direction is unseen when its
-  /// information is below `observability_threshold` times the largest.
-  double observability_window = 1.0;
-  int observability_check = 100;
-  double observability_threshold = 1e-9;
-  /// Seconds over which a fading factor lambda applies once (per-step factor lambda^(dt/T)).
-  double fading_period = 1.0;
-  /// Smallest variance kept on the diagonal after an update (unit^2).
-  double min_variance = 1e-18;
-  /// Second-order terms (Hessians by finite differences of H through the loops):
-  /// "auto" computes them while they matter, i.e. while 1/2 tr(Hess P Hess P) exceeds
-  /// `second_order_threshold` times sigma^2 for some reading, and re-checks every
-  /// `second_order_recheck` cycles otherwise; "on" always; "off" never (a plain EKF).
-  enum class SecondOrder { Auto, On, Off } second_order = SecondOrder::Auto;
-  double second_order_threshold = 0.01;
-  int second_order_recheck = 50;
-  /// Iterations of the measurement update while the second-order terms matter (iterated
-  /// EKF: re-linearise through the loops at the updated estimate); 1: a plain update.
-  int iterations = 3;
-  /// Start-up batch (runtime/startup_batch.hpp): Gauss-Newton passes over the readings of the
-  /// first `startup_batch` cycles, each re-linearised at the latest estimate, whose results
-  /// replace the filter's mean and covariance; 0: off. A pass handles at most
-  /// `startup_batch_per_cycle` stored cycles per control cycle (bounded work).
-  int startup_batch = 0;
-  int startup_batch_per_cycle = 100;
+/// The measurement equation as an estimator sees it: h(x), dh/dx and d2h/dx2 at a state x.
+class MeasurementFunction {
+ public:
+  virtual ~MeasurementFunction() = default;
+  /// At state x: out.zhat = h(x), out.H = dh/dx and, if `second_order`, out.hessian (z, sigma
+  /// and valid are left as they are). False where h has no value at x (the model's loop does
+  /// not close there); out is then unspecified. No allocation, no exceptions.
+  virtual bool linearize(const Eigen::VectorXd& x, bool second_order, LinearizedMeasurements& out) = 0;
 };
 
 class Estimator {
@@ -111,8 +90,10 @@ class Estimator {
   virtual ~Estimator() = default;
   /// Time update over dt seconds with the known velocities v of the state (size n).
   virtual void predict(double dt, const Eigen::VectorXd& velocity) = 0;
-  /// Measurement update with the readings whose `valid` entry is non-zero.
-  virtual EstimatorReport correct(const LinearizedMeasurements& m) = 0;
+  /// Measurement update with the readings m.z whose m.valid entry is non-zero (m.sigma: their
+  /// noise), evaluating the model h where the method needs it; m holds the last linearisation
+  /// on return.
+  virtual EstimatorReport correct(MeasurementFunction& h, LinearizedMeasurements& m) = 0;
   /// max_j 1/2 tr(Hess_j P Hess_j P) / sigma_j^2 of the last update with Hessians (0 if none).
   virtual double secondOrderRatio() const = 0;
   /// Directions without information at the last observability check (columns, unit norm).
@@ -133,7 +114,14 @@ class ExtendedKalmanFilter final : public Estimator {
                        int max_measurements, const EstimatorOptions& options);
 
   void predict(double dt, const Eigen::VectorXd& velocity) override;
-  EstimatorReport correct(const LinearizedMeasurements& m) override;
+  /// The update with its policy: h linearised at the mean, with the second-order terms while
+  /// they matter (EstimatorOptions::second_order); while 1/2 tr(Hess P Hess P) stays above the
+  /// threshold, iterated (up to `iterations` linearisations): h linearised again at the new
+  /// mean (m.relinearized, m.x_lin) and the update redone from this cycle's prior, until the
+  /// mean moves less than 1e-10, h has no value there, or no reading was used.
+  EstimatorReport correct(MeasurementFunction& h, LinearizedMeasurements& m) override;
+  /// One update with a finished linearisation m (zhat, H and, with m.has_hessian, the Hessians).
+  EstimatorReport correct(const LinearizedMeasurements& m);
   double secondOrderRatio() const override { return second_order_ratio_; }
   const Eigen::MatrixXd& unseenDirections(int& count) const override {
     count = unseen_count_;
@@ -154,6 +142,7 @@ class ExtendedKalmanFilter final : public Estimator {
   Eigen::VectorXd x_, x_prior_, fading_, q_, dx_, k_, h_, ph_, lambda_;
   Eigen::MatrixXd P_, P_prior_, tmp_, HP_;
   double second_order_ratio_ = 0.0;
+  int cycles_since_hessian_ = 1 << 30;
   std::vector<int> consecutive_gated_;
   Eigen::MatrixXd information_, unseen_, info_work_, info_vectors_;
   Eigen::VectorXd info_values_;

@@ -33,18 +33,20 @@
 // fig3_plane_barrel_no_fading, 94% success against 98%, and four overconfident runs.)
 //
 // Only for constant estimated coordinates without fading (the MAP of a static parameter);
-// Controller checks that. No allocation, no exceptions after construction.
+// validateTask checks that. The readings' predictions and H come from the MeasurementModel,
+// the one the filter uses. No allocation, no exceptions after construction.
 
 #include <vector>
 
-#include "itasc/task/loop_closure.hpp"
+#include "itasc/task/measurement_model.hpp"
 
 namespace itasc {
 
 class StartupBatch {
  public:
   /// Configuration time: storage for `samples` readings and the margin the last pass needs.
-  StartupBatch(const Task& task, std::vector<int> estimated, int samples, int per_cycle, double gate);
+  /// The state is model.estimated(); `task` and `model` must outlive the batch.
+  StartupBatch(const Task& task, const MeasurementModel& model, int samples, int per_cycle, double gate);
 
   /// Begins (again) from a prior, with chi_u holding the known coordinates' values.
   void start(const Eigen::VectorXd& prior_mean, const Eigen::MatrixXd& prior_covariance, const Eigen::VectorXd& chiu);
@@ -68,8 +70,9 @@ class StartupBatch {
   void process(int k);
   bool finishPass();
 
-  Task task_;  // a copy: the batch stays valid whatever happens to its owner
-  std::vector<int> est_;
+  const Task& task_;
+  const MeasurementModel& model_;
+  const std::vector<int>& est_;  // the model's states
   int samples_ = 0, per_cycle_ = 0, capacity_ = 0;
   double gate_ = 16.0;
   int count_ = 0, next_ = 0, passes_ = 0, used_ = 0, last_used_ = 0;

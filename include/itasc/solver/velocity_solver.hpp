@@ -33,7 +33,7 @@
 
 #include <Eigen/Core>
 
-#include "itasc/task/task.hpp"
+#include "itasc/solver/solver_options.hpp"
 
 namespace itasc {
 

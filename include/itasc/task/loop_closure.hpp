@@ -42,6 +42,20 @@ inline bool isFailure(LoopStatus s) {
 /// X-Y-Z sequence of submotion II. Always true for non-laser features.
 bool laserSeesFrontFace(const VirtualKinematicChain& f, const Vector6& chif);
 
+/// Physical validity of a feature's closed loop, asked by generic code instead of a type:
+/// the spot lies behind the sensor (a laser's distance z <= 0, or not finite); false for
+/// features without a sensor along a beam.
+bool spotBehindSensor(const VirtualKinematicChain& f, const Vector6& chif);
+/// What makes a closed loop unphysical, in words for an error message ("" if nothing).
+std::string physicalProblem(const VirtualKinematicChain& f, const Vector6& chif);
+/// A loop closed where a task can start or an estimate can be used: converged (possibly near a
+/// singularity) and its spot not behind its sensor.
+bool closedPhysically(const VirtualKinematicChain& f, LoopStatus s, const Vector6& chif);
+/// The coordinates of chi_f that the feature's closed-form closure writes as angles (bit i:
+/// coordinate i), which it may leave as they were (LoopData::closed_form_angles); 0 for a
+/// feature closed by Gauss-Newton.
+std::uint8_t closedFormAngleCoordinates(const VirtualKinematicChain& f);
+
 /// Workspace of one VKC's loop. Allocated once (configuration), reused each cycle.
 struct LoopData {
   ChainData o1, o2, vkc;
@@ -91,8 +105,10 @@ void vkcJacobian(const Task& task, int feature, LoopData& d);
 /// (d.closed_form) in closed form, closeLaserLoop (laser_closure.hpp), d.iterations = 0; where
 /// that does not apply (no front-face solution, gimbal lock) and for every other VKC,
 /// makeConsistentIteratively. No allocation.
+/// `max_iterations` > 0 overrides task.consistency.max_iterations (a first closure from the
+/// features' initial guesses, at configuration time, may need more).
 [[nodiscard]] LoopStatus makeConsistent(const Task& task, int feature, const RobotData& robot,
-                                        const Eigen::VectorXd& chiu, LoopData& d);
+                                        const Eigen::VectorXd& chiu, LoopData& d, int max_iterations = 0);
 
 /// The consistency step by Newton iterations on the position loop, warm started from d.chif.
 /// While the correction shrinks fast it reuses the last J_vkc^-1 as the chord (the warm start
@@ -100,7 +116,7 @@ void vkcJacobian(const Task& task, int feature, LoopData& d);
 /// Jacobian); otherwise a fresh J_vkc and its inverse. Bounded by
 /// task.consistency.max_iterations. No allocation.
 [[nodiscard]] LoopStatus makeConsistentIteratively(const Task& task, int feature, const RobotData& robot,
-                                                   const Eigen::VectorXd& chiu, LoopData& d);
+                                                   const Eigen::VectorXd& chiu, LoopData& d, int max_iterations = 0);
 
 /// Which parts loopJacobians computes: the estimator's linearisation needs only M_u (and
 /// J_vkc^-1); the controller's A needs M_q too.

@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "itasc/estimation/estimator.hpp"
+#include "itasc/estimation/estimator_options.hpp"
 #include "itasc/kinematics/robot.hpp"
+#include "itasc/solver/solver_options.hpp"
 #include "itasc/task/object_frame.hpp"
 #include "itasc/task/trajectory.hpp"
 #include "itasc/task/uncertainty.hpp"
@@ -43,24 +44,6 @@ struct Measurement {
   double sigma = 1e-3;       ///< standard deviation of v (unit of the coordinate)
   double min_range = 0.0;    ///< laser: no reading below (m)
   double max_range = 1e300;  ///< laser: no reading above (m)
-};
-
-struct SolverOptions {
-  /// Damping phases in as the smallest singular value sigma_min of the weighted A of a level
-  /// falls below `damping_threshold`: lambda^2 = max_damping^2 (1 - (sigma_min / threshold)^2).
-  double damping_threshold = 0.02;
-  double max_damping = 0.05;
-  /// Singular values below this are treated as zero when forming null-space projectors.
-  double rank_tolerance = 1e-9;
-  /// A level is "not achieved" when its weighted residual exceeds this (unit of b: m/s, rad/s).
-  double residual_tolerance = 1e-6;
-  /// Joint-velocity limits: from the robot model, scaled by this factor (0 < f <= 1).
-  double velocity_limit_factor = 1.0;
-  /// Solve a level by Cholesky where its sigma_min is shown to exceed damping_threshold (one
-  /// factorisation of A~ A~^T - threshold^2 I decides it), instead of the eigen-decomposition:
-  /// the same qdot to rounding, fewer operations. Off: always the eigen-decomposition (exact
-  /// sigma_min in SolveReport).
-  bool cholesky_fast_path = true;
 };
 
 struct ConsistencyOptions {

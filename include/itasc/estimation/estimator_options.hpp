@@ -1,0 +1,43 @@
+#pragma once
+// Options of the estimators (estimator.hpp) and of the start-up batch, in the estimation
+// layer: the task model holds one.
+
+namespace itasc {
+
+struct EstimatorOptions {
+  /// Mahalanobis gate on each scalar innovation: rejected if nu^2 / S > gate (default 16,
+  /// i.e. 4 sigma; a consistent filter rejects 6e-5 of good readings).
+  double gate = 16.0;
+  /// Gate lock-out: after this many consecutive gated readings of one measurement the filter,
+  /// not the sensor, is taken to be wrong (overconfident): P is inflated by nu^2 / (gate S)
+  /// so that the reading lies on the gate, and it is used (adaptive fading, Bar-Shalom).
+  int lockout = 250;
+  /// Observability monitor: information of the readings accumulated with this time constant
+  /// (s), checked every `observability_check` updates; a direction is unseen when its
+  /// information is below `observability_threshold` times the largest.
+  double observability_window = 1.0;
+  int observability_check = 100;
+  double observability_threshold = 1e-9;
+  /// Seconds over which a fading factor lambda applies once (per-step factor lambda^(dt/T)).
+  double fading_period = 1.0;
+  /// Smallest variance kept on the diagonal after an update (unit^2).
+  double min_variance = 1e-18;
+  /// Second-order terms (Hessians by finite differences of H through the loops):
+  /// "auto" computes them while they matter, i.e. while 1/2 tr(Hess P Hess P) exceeds
+  /// `second_order_threshold` times sigma^2 for some reading, and re-checks every
+  /// `second_order_recheck` cycles otherwise; "on" always; "off" never (a plain EKF).
+  enum class SecondOrder { Auto, On, Off } second_order = SecondOrder::Auto;
+  double second_order_threshold = 0.01;
+  int second_order_recheck = 50;
+  /// Iterations of the measurement update while the second-order terms matter (iterated
+  /// EKF: re-linearise through the loops at the updated estimate); 1: a plain update.
+  int iterations = 3;
+  /// Start-up batch (runtime/startup_batch.hpp): Gauss-Newton passes over the readings of the
+  /// first `startup_batch` cycles, each re-linearised at the latest estimate, whose results
+  /// replace the filter's mean and covariance; 0: off. A pass handles at most
+  /// `startup_batch_per_cycle` stored cycles per control cycle (bounded work).
+  int startup_batch = 0;
+  int startup_batch_per_cycle = 100;
+};
+
+}  // namespace itasc

@@ -1,0 +1,72 @@
+#pragma once
+// The estimation stage of the cycle (paper section V, eq. 26-28; docs/estimation.md): the
+// estimator of the estimated chi_u, its measurement model through the position loops, and the
+// start-up batch.
+//
+//   predict(dt)   the estimator's time update; chi_u takes its mean
+//   correct(z)    which readings count (finite, within range, their model loop closed), the
+//                 estimator's update, which evaluates the model where it needs (at its mean,
+//                 and, iterating, at each new mean: the loops closed there by the LoopSet),
+//                 then the start-up batch, whose finished pass replaces the estimate
+//
+// The stage is the estimator's MeasurementFunction: h(x) at the current loops when x is the
+// chi_u they were closed at, else the loops closed again at x. Configuration allocates; the
+// cycle's methods are allocation-free and do not throw.
+
+#include <memory>
+#include <vector>
+
+#include "itasc/estimation/estimator.hpp"
+#include "itasc/runtime/cycle_status.hpp"
+#include "itasc/runtime/loop_set.hpp"
+#include "itasc/runtime/startup_batch.hpp"
+#include "itasc/task/measurement_model.hpp"
+
+namespace itasc {
+
+class EstimationStage final : private MeasurementFunction {
+ public:
+  /// Configuration time: builds the estimator from the task's estimated coordinates (prior:
+  /// their value and sigma) and `estimator.*` options, and the start-up batch if configured.
+  /// With no estimated coordinate the stage does nothing. Throws ConfigError.
+  EstimationStage(const Task& task, LoopSet& loops);
+
+  bool active() const { return estimator_ != nullptr; }
+  /// Time update over dt; the estimated entries of chi_u take the mean.
+  void predict(double dt, Eigen::VectorXd& chiu);
+  /// Measurement update with readings z at (q, chi_u), the loops closed there with M_u current.
+  /// chi_u takes the new mean (the loops are left at the last chi_u the model was evaluated at).
+  void correct(double t, const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& z,
+               Eigen::VectorXd& chiu, CycleStatus& st);
+  /// Configuration time: restarts from another prior; chi_u takes its mean.
+  void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance, Eigen::VectorXd& chiu);
+
+  const Estimator* estimator() const { return estimator_.get(); }
+  Estimator* estimator() { return estimator_.get(); }
+  const LinearizedMeasurements& linearization() const { return meas_; }
+  const StartupBatch* startupBatch() const { return batch_.get(); }
+  const MeasurementModel& model() const { return model_; }
+  /// chi_u indices of the estimator's states.
+  const std::vector<int>& estimatedIndices() const { return model_.estimated(); }
+
+ private:
+  bool linearize(const Eigen::VectorXd& x, bool second_order, LinearizedMeasurements& out) override;
+  void takeMean(Eigen::VectorXd& chiu) const;
+
+  const Task& task_;
+  LoopSet& loops_;
+  MeasurementModel model_;
+  // The concrete (final) filter: the cycle calls it without virtual dispatch.
+  std::unique_ptr<ExtendedKalmanFilter> estimator_;
+  std::unique_ptr<StartupBatch> batch_;
+  LinearizedMeasurements meas_;
+  Eigen::VectorXd x_vel_;  // known velocities of the states (eq. 27)
+  // What the model needs while correct() runs (the estimator calls linearize within it).
+  const RobotData* robot_ = nullptr;
+  const Eigen::VectorXd* q_ = nullptr;
+  Eigen::VectorXd* chiu_ = nullptr;
+  CycleStatus* st_ = nullptr;
+  bool fresh_ = false;  // the loops are at the mean the estimator holds
+};
+
+}  // namespace itasc

@@ -1,0 +1,41 @@
+#pragma once
+// The task's rows of the velocity problem (paper eq. 15, 17, 21-23): for each constraint i
+// on output y_i = C_q q + C_f chi_f,
+//
+//   A_i = C_f M_q (a feature coordinate: row c of M_q = J_vkc^-1 J_q)   or  e_j^T (joint j),
+//   b_i = ydot_d,i + K_p,i (y_d,i - y_i) + (B chiudot)_i,   B chiudot = -C_f M_u chiudot,
+//
+// with y_d, ydot_d from the constraint's trajectory at t and chiudot the known velocities of
+// the uncertainty coordinates (eq. 27). Configuration allocates; assemble() does not.
+
+#include <vector>
+
+#include "itasc/task/loop_closure.hpp"
+
+namespace itasc {
+
+class TaskRows {
+ public:
+  /// Configuration time. `task` must outlive the rows.
+  explicit TaskRows(const Task& task);
+
+  /// y, y_d, A and b at time t, from loops closed at (q, chi_u) with M_q and M_u current.
+  void assemble(double t, const Eigen::VectorXd& q, const std::vector<LoopData>& loops, const Eigen::VectorXd& chiu_dot);
+  /// y and y_d only (a cycle that does not solve: chi_f of a failed loop is its last good value).
+  void outputs(double t, const Eigen::VectorXd& q, const std::vector<LoopData>& loops);
+
+  /// Per feature: the coordinates of its chi_f that some constraint reads (bit i: coordinate i).
+  const std::vector<std::uint8_t>& constrainedCoordinates() const { return constrained_; }
+  const Eigen::MatrixXd& A() const { return A_; }
+  const Eigen::VectorXd& b() const { return b_; }
+  const Eigen::VectorXd& y() const { return y_; }
+  const Eigen::VectorXd& yd() const { return yd_; }
+
+ private:
+  const Task& task_;
+  std::vector<std::uint8_t> constrained_;
+  Eigen::MatrixXd A_;
+  Eigen::VectorXd b_, y_, yd_;
+};
+
+}  // namespace itasc

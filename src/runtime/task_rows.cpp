@@ -1,0 +1,49 @@
+#include "itasc/runtime/task_rows.hpp"
+
+namespace itasc {
+
+TaskRows::TaskRows(const Task& task) : task_(task) {
+  const int m = task_.numConstraints();
+  constrained_.assign(static_cast<std::size_t>(task_.numFeatures()), 0);
+  for (const Constraint& c : task_.constraints)
+    if (c.output.kind == Output::Kind::Feature)
+      constrained_[static_cast<std::size_t>(c.output.feature)] |= static_cast<std::uint8_t>(1u << c.output.coordinate);
+  A_.setZero(m, task_.numJoints());
+  b_.setZero(m);
+  y_.setZero(m);
+  yd_.setZero(m);
+}
+
+void TaskRows::outputs(double t, const Eigen::VectorXd& q, const std::vector<LoopData>& loops) {
+  for (int i = 0; i < task_.numConstraints(); ++i) {
+    const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
+    double yd_dot = 0;
+    c.trajectory.evaluate(t, yd_[i], yd_dot);
+    y_[i] = c.output.kind == Output::Kind::Feature ? loops[static_cast<std::size_t>(c.output.feature)].chif[c.output.coordinate]
+                                                   : q[c.output.joint];
+  }
+}
+
+void TaskRows::assemble(double t, const Eigen::VectorXd& q, const std::vector<LoopData>& loops,
+                        const Eigen::VectorXd& chiu_dot) {
+  for (int i = 0; i < task_.numConstraints(); ++i) {
+    const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
+    double yd = 0, yd_dot = 0;
+    c.trajectory.evaluate(t, yd, yd_dot);
+    double bu = 0;
+    if (c.output.kind == Output::Kind::Feature) {
+      const LoopData& L = loops[static_cast<std::size_t>(c.output.feature)];
+      y_[i] = L.chif[c.output.coordinate];
+      A_.row(i) = L.Mq.row(c.output.coordinate);            // A = -C_f J_f^-1 J_q = C_f J_vkc^-1 J_q
+      bu = -L.Mu.row(c.output.coordinate).dot(chiu_dot);  // B chiudot, B = C_f J_f^-1 J_u
+    } else {
+      y_[i] = q[c.output.joint];
+      A_.row(i).setZero();
+      A_(i, c.output.joint) = 1.0;
+    }
+    yd_[i] = yd;
+    b_[i] = yd_dot + c.gain * (yd - y_[i]) + bu;
+  }
+}
+
+}  // namespace itasc
