@@ -108,7 +108,7 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
     st.health = CycleHealth::Failed;
   } else {
     rows_.assemble(t, q, loops_.loops(), chiu_dot_);
-    st.solver = solver_.solve(rows_.A(), rows_.b(), qdot);
+    st.solver = solver_.solve(rows_.A(), rows_.b(), rows_.active().data(), qdot);
     safety_.apply(t, dt, q, qdot, st);
   }
   first_ = false;

@@ -8,6 +8,7 @@ TaskRows::TaskRows(const Task& task) : task_(task) {
   for (const Constraint& c : task_.constraints)
     if (c.output.kind == Output::Kind::Feature)
       constrained_[static_cast<std::size_t>(c.output.feature)] |= static_cast<std::uint8_t>(1u << c.output.coordinate);
+  active_.assign(static_cast<std::size_t>(m), 1);
   A_.setZero(m, task_.numJoints());
   b_.setZero(m);
   y_.setZero(m);

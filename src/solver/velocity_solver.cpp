@@ -14,9 +14,10 @@
 namespace itasc {
 
 namespace {
-// Y <- L^-1 Y (forward substitution, each column of Y), L lower triangular from choleskyInPlace.
-template <typename Derived>
-void forwardSubstitute(const Eigen::MatrixXd& L, Eigen::MatrixBase<Derived>& Y) {
+// Y <- L^-1 Y (forward substitution, each column of Y), L lower triangular (m x m) from
+// choleskyInPlace.
+template <typename DerivedL, typename DerivedY>
+void forwardSubstitute(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& Y) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index c = 0; c < Y.cols(); ++c)
     for (Eigen::Index i = 0; i < m; ++i) {
@@ -27,13 +28,31 @@ void forwardSubstitute(const Eigen::MatrixXd& L, Eigen::MatrixBase<Derived>& Y) 
 }
 
 // y <- L^-T y (backward substitution).
-void backwardSubstitute(const Eigen::MatrixXd& L, Eigen::VectorXd& y) {
+template <typename DerivedL, typename DerivedY>
+void backwardSubstitute(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& y) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index i = m - 1; i >= 0; --i) {
     double s = y[i];
     for (Eigen::Index k = i + 1; k < m; ++k) s -= L(k, i) * y[k];
     y[i] = s / L(i, i);
   }
+}
+// The first m rows (entries, leading m x m block) of a workspace; kFull: all of it, as the
+// plain matrix (every row of the level active, the common case: no block bookkeeping).
+template <bool kFull, typename M>
+decltype(auto) topRows(M& X, Eigen::Index m) {
+  if constexpr (kFull) return (X);
+  else return X.topRows(m);
+}
+template <bool kFull, typename M>
+decltype(auto) head(M& X, Eigen::Index m) {
+  if constexpr (kFull) return (X);
+  else return X.head(m);
+}
+template <bool kFull, typename M>
+decltype(auto) corner(M& X, Eigen::Index m) {
+  if constexpr (kFull) return (X);
+  else return X.topLeftCorner(m, m);
 }
 }  // namespace
 
@@ -52,6 +71,7 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
     : opt_(options), n_(static_cast<int>(joint_weights.size())) {
   if (priority.size() != weight.size()) throw std::invalid_argument("VelocitySolver: one weight per row");
   if (velocity_limits.size() != n_) throw std::invalid_argument("VelocitySolver: one velocity limit per joint");
+  rows_ = static_cast<int>(priority.size());
   std::map<int, std::vector<int>> by_priority;
   for (std::size_t i = 0; i < priority.size(); ++i) by_priority[priority[i]].push_back(static_cast<int>(i));
   for (const auto& [p, rows] : by_priority) {
@@ -63,157 +83,228 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
     for (int i = 0; i < m; ++i) L.sqrt_weight[i] = std::sqrt(weight[static_cast<std::size_t>(rows[static_cast<std::size_t>(i)])]);
     L.Ahat.resize(m, n_);
     L.Atil.resize(m, n_);
-    L.G.resize(m, m);
-    L.UtA.resize(m, n_);
     L.tmp.resize(n_, n_);
     L.bhat.resize(m);
     L.r.resize(m);
-    L.coef.resize(m);
-    L.Utr.resize(m);
-    L.ev.resize(m);
-    L.U.resize(m, m);
-    L.work.resize(m, m);
+    // The decomposition's size: the rows' m x m, or the joints' n x n for a level that can
+    // hold more rows than joints (the normal form).
+    const int d = std::min(m, n_);
+    L.G.resize(d, d);
+    L.U.resize(d, d);
+    L.work.resize(d, d);
     L.C.resize(m, m);
+    L.UtA.resize(d, n_);
+    L.coef.resize(std::max(m, n_));
+    L.Utr.resize(d);
+    L.ev.resize(d);
     levels_.push_back(std::move(L));
   }
   inv_sqrt_wq_ = joint_weights.cwiseSqrt().cwiseInverse();
   vmax_ = velocity_limits * options.velocity_limit_factor;
   x_.resize(n_);
   dx_.resize(n_);
+  g_.resize(n_);
   N_.setIdentity(n_, n_);  // stays so with one level
 }
 
-bool VelocitySolver::solveWellConditioned(Level& L, double eps, double tol2) {
+template <bool kFull>
+bool VelocitySolver::solveWellConditioned(Level& L, int m, double eps, double tol2, bool last) {
   // The fast path (MATH.md "Control"): if G - t^2 I is positive definite, with t^2 above both
   // the damping threshold eps^2 and the rank tolerance (absolute, and relative to rounding in
   // G: trace(G) >= lambda_max bounds the Jacobi path's zero2 from above), then every
   // eigenvalue of G exceeds t^2: no damping (lambda = 0) and full rank, so the Jacobi path
   // would compute x += A~^T G^-1 r and N -= A~^T G^-1 A~ exactly; here by Cholesky, G = L L^T.
-  const double t2 = std::max({eps * eps, tol2, 64.0 * std::numeric_limits<double>::epsilon() * L.G.trace()});
-  L.C = L.G;
-  L.C.diagonal().array() -= t2;
-  if (!choleskyInPlace(L.C)) return false;
-  L.C = L.G;
-  if (!choleskyInPlace(L.C)) return false;
+  auto&& G = corner<kFull>(L.G, m);
+  auto&& C = corner<kFull>(L.C, m);
+  auto&& coef = head<kFull>(L.coef, m);
+  auto&& r = head<kFull>(L.r, m);
+  auto&& Atil = topRows<kFull>(L.Atil, m);
+  const double t2 = std::max({eps * eps, tol2, 64.0 * std::numeric_limits<double>::epsilon() * G.trace()});
+  C = G;
+  C.diagonal().array() -= t2;
+  if (!choleskyInPlace(C)) return false;
+  C = G;
+  if (!choleskyInPlace(C)) return false;
   // x += A~^T G^-1 r, G^-1 r = L^-T L^-1 r
-  L.coef = L.r;
-  forwardSubstitute(L.C, L.coef);
-  backwardSubstitute(L.C, L.coef);
-  dx_.noalias() = L.Atil.transpose().lazyProduct(L.coef);
+  coef = r;
+  forwardSubstitute(C, coef);
+  backwardSubstitute(C, coef);
+  dx_.noalias() = Atil.transpose().lazyProduct(coef);
   x_ += dx_;
   // The level's residual after its own solution (lower levels cannot change it).
-  L.r = L.bhat;
-  L.r.noalias() -= L.Ahat.lazyProduct(x_);
+  r = head<kFull>(L.bhat, m);
+  r.noalias() -= topRows<kFull>(L.Ahat, m).lazyProduct(x_);
   // N -= A~^+ A~ = (L^-1 A~)^T (L^-1 A~): only if a lower level follows.
-  if (&L != &levels_.back()) {
-    L.UtA = L.Atil;
-    forwardSubstitute(L.C, L.UtA);
-    L.tmp.noalias() = L.UtA.transpose().lazyProduct(L.UtA);
+  if (!last) {
+    auto UtA = L.UtA.topRows(m);
+    UtA = Atil;
+    forwardSubstitute(C, UtA);
+    L.tmp.noalias() = UtA.transpose().lazyProduct(UtA);
     N_ -= L.tmp;
   }
   return true;
 }
 
+int VelocitySolver::solveByEigen(Level& L, int m, int dof, SolveReport& rep, bool last, bool formed) {
+  const double eps = opt_.damping_threshold, lmax2 = opt_.max_damping * opt_.max_damping;
+  const double tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
+  // Rows form: G = A~ A~^T (m x m), eigenvectors u_i in row space. Normal form, for more rows
+  // than joints: G = A~^T A~ (n x n), eigenvectors v_i in joint space. The non-zero eigenvalues
+  // s_i^2 are the same; with A~ = U S V^T,
+  //   x += V diag(s / (s^2 + lambda^2)) U^T r = A~^T U diag(1 / (s^2 + lambda^2)) U^T r
+  //                                           = V diag(1 / (s^2 + lambda^2)) V^T A~^T r,
+  //   N -= V_r V_r^T = (U_r^T A~)^T diag(1 / s^2) (U_r^T A~)   (the rank directions).
+  const bool normal = m > n_;
+  const int d = normal ? n_ : m;
+  auto Atil = L.Atil.topRows(m);
+  auto r = L.r.head(m);
+  auto G = L.G.topLeftCorner(d, d);
+  auto U = L.U.topLeftCorner(d, d);
+  auto ev = L.ev.head(d);
+  auto coef = L.coef.head(d);
+  auto Utr = L.Utr.head(d);
+  if (normal)
+    G.noalias() = Atil.transpose().lazyProduct(Atil);
+  else if (!formed)
+    G.noalias() = Atil.lazyProduct(Atil.transpose());
+  // Eigenvalues ascending; G is overwritten. Warm started from the last solve's eigenvectors
+  // of the same size (A changes little from one control cycle to the next): same accuracy,
+  // fewer sweeps.
+  if (L.warm == d)
+    (void)symmetricEigenWarm(G, ev, U, L.work.topLeftCorner(d, d));
+  else
+    (void)symmetricEigen(G, ev, U);
+  L.warm = ev.allFinite() ? d : 0;
+
+  // sigma_min among the min(m, dof) largest singular values; the others are structural zeros.
+  const int meaningful = std::min(m, dof);
+  double sigma_min = 0.0;
+  if (meaningful > 0) sigma_min = std::sqrt(std::max(ev[d - meaningful], 0.0));
+  double lambda2 = 0.0;
+  if (meaningful > 0 && sigma_min < eps) {
+    const double ratio = sigma_min / eps;
+    lambda2 = lmax2 * (1.0 - ratio * ratio);
+    if (lambda2 > 0) rep.damped = true;
+  }
+  if (meaningful > 0) rep.sigma_min = std::min(rep.sigma_min, sigma_min);
+
+  // Over the non-zero singular values: at most the `meaningful` largest, and above the rank
+  // tolerance (absolute, and relative to the rounding noise of the eigenvalues of G, about
+  // eps * |G|).
+  const double zero2 = std::max(tol2, 64.0 * std::numeric_limits<double>::epsilon() * std::max(ev[d - 1], 0.0));
+  auto s2 = [&](int i) { return (i >= d - meaningful && ev[i] > zero2) ? ev[i] : 0.0; };
+  if (normal) {
+    g_.noalias() = Atil.transpose().lazyProduct(r);
+    Utr.noalias() = U.transpose().lazyProduct(g_);
+  } else {
+    Utr.noalias() = U.transpose().lazyProduct(r);
+  }
+  int rank = 0;
+  for (int i = 0; i < d; ++i) {
+    const double si2 = s2(i);
+    if (si2 > 0) ++rank;
+    const double den = si2 + lambda2;
+    coef[i] = (si2 > 0 && den > 0) ? Utr[i] / den : 0.0;
+  }
+  auto UtA = L.UtA.topRows(d);
+  if (normal) {
+    dx_.noalias() = U.lazyProduct(coef);
+  } else {
+    UtA.noalias() = U.transpose().lazyProduct(Atil);  // rows: u_i^T A~
+    dx_.noalias() = UtA.transpose().lazyProduct(coef);
+  }
+  x_ += dx_;
+
+  // The level's residual after its own solution (lower levels cannot change it).
+  r = L.bhat.head(m);
+  r.noalias() -= L.Ahat.topRows(m).lazyProduct(x_);
+
+  if (!last) {  // N -= the projector onto the level's row space
+    for (int i = 0; i < d; ++i) {
+      const double si2 = s2(i);
+      if (normal) {
+        if (si2 > 0) UtA.row(i) = U.col(i).transpose();
+        else UtA.row(i).setZero();
+      } else {
+        if (si2 > 0) UtA.row(i) /= std::sqrt(si2);
+        else UtA.row(i).setZero();
+      }
+    }
+    L.tmp.noalias() = UtA.transpose().lazyProduct(UtA);
+    N_ -= L.tmp;
+  }
+  return rank;
+}
+
+template <bool kFull>
+int VelocitySolver::solveLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep) {
+  const double eps = opt_.damping_threshold;
+  const double tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
+  auto&& Ahat = topRows<kFull>(L.Ahat, m);
+  auto&& Atil = topRows<kFull>(L.Atil, m);
+  auto&& r = head<kFull>(L.r, m);
+  if (first)
+    Atil = Ahat;
+  else
+    Atil.noalias() = Ahat.lazyProduct(N_);
+  r = head<kFull>(L.bhat, m);
+  if (!first) r.noalias() -= Ahat.lazyProduct(x_);  // x = 0 before the first level
+  int rank = 0;
+  const bool formed = opt_.cholesky_fast_path && m <= dof;  // G = A~ A~^T, for the fast path
+  if (formed) corner<kFull>(L.G, m).noalias() = Atil.lazyProduct(Atil.transpose());
+  if (formed && solveWellConditioned<kFull>(L, m, eps, tol2, last)) {
+    // sigma_min is known only to exceed the threshold: report the threshold (a bound).
+    rep.sigma_min = std::min(rep.sigma_min, eps);
+    rep.sigma_min_bounded = true;
+    rank = m;
+  } else {
+    rank = solveByEigen(L, m, dof, rep, last, formed);
+  }
+  if (r.cwiseAbs().maxCoeff() > opt_.residual_tolerance) {
+    rep.level_not_achieved = true;
+    if (rep.worst_level == 0) rep.worst_level = L.priority;
+  }
+  return rank;
+}
+
 SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& qdot) {
+  return solve(A, b, nullptr, qdot);
+}
+
+SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                                  Eigen::VectorXd& qdot) {
   SolveReport rep;
   rep.sigma_min = 1e300;
-  if (!A.allFinite() || !b.allFinite()) {
-    qdot.setZero();
+  if (A.rows() != rows_ || A.cols() != n_ || b.size() != rows_ || qdot.size() != n_ || !A.allFinite() ||
+      !b.allFinite()) {
+    if (qdot.size() == n_) qdot.setZero();
     rep.status = SolverStatus::Failed;
     return rep;
   }
   x_.setZero();
   if (levels_.size() > 1) N_.setIdentity();  // read by the levels after the first only
   int dof = n_;  // dimension of the remaining null space
-  const double eps = opt_.damping_threshold, lmax2 = opt_.max_damping * opt_.max_damping;
-  const double tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
+  bool first = true;  // no level has acted yet: x = 0, N = I
 
   // Products are coefficient-based (lazyProduct): at these sizes (m <= ~10, n <= ~10) Eigen's
   // blocked GEMM/GEMV kernels cost more in set-up than the arithmetic.
   for (std::size_t k = 0; k < levels_.size(); ++k) {
     Level& L = levels_[k];
-    const int m = static_cast<int>(L.rows.size());
-    for (int i = 0; i < m; ++i) {
-      const int row = L.rows[static_cast<std::size_t>(i)];
-      L.Ahat.row(i) = L.sqrt_weight[i] * A.row(row).cwiseProduct(inv_sqrt_wq_.transpose());
-      L.bhat[i] = L.sqrt_weight[i] * b[row];
+    // The level's active rows, packed at the top of its workspaces.
+    int m = 0;
+    for (std::size_t i = 0; i < L.rows.size(); ++i) {
+      const int row = L.rows[i];
+      if (active && !active[row]) continue;
+      L.Ahat.row(m) = L.sqrt_weight[static_cast<Eigen::Index>(i)] * A.row(row).cwiseProduct(inv_sqrt_wq_.transpose());
+      L.bhat[m] = L.sqrt_weight[static_cast<Eigen::Index>(i)] * b[row];
+      ++m;
     }
-    const bool first = k == 0;
-    if (first)
-      L.Atil = L.Ahat;
-    else
-      L.Atil.noalias() = L.Ahat.lazyProduct(N_);
-    L.r = L.bhat;
-    if (!first) L.r.noalias() -= L.Ahat.lazyProduct(x_);  // x = 0 before the first level
-    L.G.noalias() = L.Atil.lazyProduct(L.Atil.transpose());
-    if (opt_.cholesky_fast_path && m > 0 && m <= dof && solveWellConditioned(L, eps, tol2)) {
-      // sigma_min is known only to exceed the threshold: report the threshold (a bound).
-      rep.sigma_min = std::min(rep.sigma_min, eps);
-      rep.sigma_min_bounded = true;
-      if (L.r.cwiseAbs().maxCoeff() > opt_.residual_tolerance) {
-        rep.level_not_achieved = true;
-        if (rep.worst_level == 0) rep.worst_level = L.priority;
-      }
-      if (k + 1 < levels_.size()) dof -= m;
-      continue;
-    }
-    // Eigenvalues ascending; G is overwritten. Warm started from the last cycle's eigenvectors
-    // (A changes little from one control cycle to the next): same accuracy, fewer sweeps.
-    if (L.warm)
-      (void)symmetricEigenWarm(L.G, L.ev, L.U, L.work);
-    else
-      (void)symmetricEigen(L.G, L.ev, L.U);
-    L.warm = L.ev.allFinite();
-    const auto& ev = L.ev;
-    const auto& U = L.U;
-
-    // sigma_min among the min(m, dof) largest singular values; the others are structural zeros.
-    const int meaningful = std::min(m, dof);
-    double sigma_min = 0.0;
-    if (meaningful > 0) sigma_min = std::sqrt(std::max(ev[m - meaningful], 0.0));
-    double lambda2 = 0.0;
-    if (meaningful > 0 && sigma_min < eps) {
-      const double ratio = sigma_min / eps;
-      lambda2 = lmax2 * (1.0 - ratio * ratio);
-      if (lambda2 > 0) rep.damped = true;
-    }
-    if (meaningful > 0) rep.sigma_min = std::min(rep.sigma_min, sigma_min);
-
-    // x += A~^T U diag(1 / (s_i^2 + lambda^2)) U^T r over the non-zero singular values: at most
-    // the `meaningful` largest, and above the rank tolerance (absolute, and relative to the
-    // rounding noise of the eigenvalues of G, about eps * |G|).
-    const double zero2 = std::max(tol2, 64.0 * std::numeric_limits<double>::epsilon() * std::max(ev[m - 1], 0.0));
-    L.Utr.noalias() = U.transpose().lazyProduct(L.r);
-    int rank = 0;
-    for (int i = 0; i < m; ++i) {
-      const double s2 = (i >= m - meaningful && ev[i] > zero2) ? ev[i] : 0.0;
-      if (s2 > 0) ++rank;
-      const double d = s2 + lambda2;
-      L.coef[i] = (s2 > 0 && d > 0) ? L.Utr[i] / d : 0.0;
-    }
-    L.UtA.noalias() = U.transpose().lazyProduct(L.Atil);  // rows: u_i^T A~
-    dx_.noalias() = L.UtA.transpose().lazyProduct(L.coef);
-    x_ += dx_;
-
-    // The level's residual after its own solution (lower levels cannot change it).
-    L.r = L.bhat;
-    L.r.noalias() -= L.Ahat.lazyProduct(x_);
-    if (L.r.cwiseAbs().maxCoeff() > opt_.residual_tolerance) {
-      rep.level_not_achieved = true;
-      if (rep.worst_level == 0) rep.worst_level = L.priority;
-    }
-
-    // N -= A~^+ A~ = sum over rank directions of (u_i^T A~)^T (u_i^T A~) / s_i^2
-    if (k + 1 < levels_.size()) {
-      for (int i = 0; i < m; ++i) {
-        const double s2 = (i >= m - meaningful && ev[i] > zero2) ? ev[i] : 0.0;
-        if (s2 > 0) L.UtA.row(i) /= std::sqrt(s2);
-        else L.UtA.row(i).setZero();
-      }
-      L.tmp.noalias() = L.UtA.transpose().lazyProduct(L.UtA);
-      N_ -= L.tmp;
-      dof -= rank;
-    }
+    if (m == 0) continue;  // a level without active rows costs nothing
+    const bool last = k + 1 == levels_.size();
+    const int rank = m == static_cast<int>(L.rows.size()) ? solveLevel<true>(L, m, dof, first, last, rep)
+                                                         : solveLevel<false>(L, m, dof, first, last, rep);
+    first = false;
+    if (!last) dof -= rank;
   }
 
   qdot = inv_sqrt_wq_.cwiseProduct(x_);

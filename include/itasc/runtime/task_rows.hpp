@@ -26,6 +26,9 @@ class TaskRows {
 
   /// Per feature: the coordinates of its chi_f that some constraint reads (bit i: coordinate i).
   const std::vector<std::uint8_t>& constrainedCoordinates() const { return constrained_; }
+  /// The mask of the rows that count (1) in the solve (VelocitySolver::solve): every row while
+  /// every feature is served; a feature's rows are masked out when it is dropped.
+  const std::vector<std::uint8_t>& active() const { return active_; }
   const Eigen::MatrixXd& A() const { return A_; }
   const Eigen::VectorXd& b() const { return b_; }
   const Eigen::VectorXd& y() const { return y_; }
@@ -33,7 +36,7 @@ class TaskRows {
 
  private:
   const Task& task_;
-  std::vector<std::uint8_t> constrained_;
+  std::vector<std::uint8_t> constrained_, active_;
   Eigen::MatrixXd A_;
   Eigen::VectorXd b_, y_, yd_;
 };

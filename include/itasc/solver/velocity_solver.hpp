@@ -8,9 +8,16 @@
 //   qdot = W_q^-1 A^T (A W_q^-1 A^T + lambda^2 W_y^-1)^-1 b,
 //
 // computed in scaled coordinates x = W_q^1/2 qdot with A^ = W_y^1/2 A W_q^-1/2, b^ = W_y^1/2 b,
-// from the eigen-decomposition (cyclic Jacobi, allocation-free) of the small m x m matrix A~ A~^T. lambda -> 0 gives the
+// from the eigen-decomposition (cyclic Jacobi, allocation-free) of the small m x m matrix
+// A~ A~^T, or, for a level with more rows than joints, of the n x n normal matrix A~^T A~ (the
+// same non-zero eigenvalues s_i^2: the smaller of the two is decomposed). lambda -> 0 gives the
 // weighted pseudoinverse A_W^# of eq. 24: W_q selects among the solutions of an
 // under-constrained level, W_y sets the compromise of an over-constrained one.
+//
+// Active rows: each solve may take a mask of the rows that count (constraints of a feature
+// that was dropped are inactive). An inactive row takes no part in its level: it costs no
+// work, and the level's sigma_min and damping are those of its active rows, so the result is
+// that of the problem built without the row.
 //
 // Damping phases in smoothly as the smallest singular value sigma_min of the level's weighted
 // matrix (among its min(m, remaining DOF) largest) falls below `damping_threshold`:
@@ -67,6 +74,11 @@ class VelocitySolver {
 
   /// Solves for qdot (size n). A is m x n, b is m. No allocation, no exceptions.
   [[nodiscard]] SolveReport solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& qdot);
+  /// The same with only the rows i where active[i] != 0 (m entries; nullptr: every row): an
+  /// inactive row takes no part in its level (no work, and the level's sigma_min and damping
+  /// are those of its active rows), as if the problem were built without it.
+  [[nodiscard]] SolveReport solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                                  Eigen::VectorXd& qdot);
 
   /// The projector onto the null space of the levels above the last one (scaled coordinates
   /// x = W_q^1/2 qdot), as left by the last solve. For tests and diagnostics.
@@ -81,22 +93,33 @@ class VelocitySolver {
     int priority = 1;
     std::vector<int> rows;
     Eigen::VectorXd sqrt_weight;
+    // The active rows are packed at the top: Ahat, Atil (m x n), bhat, r (m). G, U, work, ev:
+    // the decomposition, d x d with d = min(m, n) (rows form, or the normal form when m > n).
     Eigen::MatrixXd Ahat, Atil, G, UtA, tmp;
     Eigen::VectorXd bhat, r, coef, Utr, ev;
     Eigen::MatrixXd U;  // eigenvectors of G (symmetricEigen: no allocation); the next solve's warm start
     Eigen::MatrixXd work;
     Eigen::MatrixXd C;  // Cholesky factor of G (fast path)
-    bool warm = false;  // U holds the last solve's eigenvectors
+    int warm = 0;       // U holds the last solve's eigenvectors, of this size (0: none)
   };
-  /// The well-conditioned fast path of one level (G = A~ A~^T formed, r set): true if taken
-  /// (x_, N_ and L.r updated), false if the level needs the eigen-decomposition.
-  bool solveWellConditioned(Level& L, double eps, double tol2);
+  /// The well-conditioned fast path of one level with m active rows (G = A~ A~^T formed, r
+  /// set): true if taken (x_, N_ and L.r updated), false if the level needs the eigen-decomposition.
+  template <bool kFull>
+  bool solveWellConditioned(Level& L, int m, double eps, double tol2, bool last);
+  /// One level with m active rows packed at the top (kFull: every row of the level): the fast
+  /// path where it applies, else solveByEigen; the report updated. Returns the level's rank.
+  template <bool kFull>
+  int solveLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep);
+  /// The level by the eigen-decomposition of A~ A~^T (m <= n) or of A~^T A~ (m > n), damped;
+  /// x_, N_ (unless last), L.r and the report updated. Returns the level's rank.
+  /// `formed`: G = A~ A~^T is already in L.G (m <= n).
+  int solveByEigen(Level& L, int m, int dof, SolveReport& rep, bool last, bool formed);
 
   std::vector<Level> levels_;
-  Eigen::VectorXd inv_sqrt_wq_, vmax_, x_, dx_;
+  Eigen::VectorXd inv_sqrt_wq_, vmax_, x_, dx_, g_;
   Eigen::MatrixXd N_;
   SolverOptions opt_;
-  int n_ = 0;
+  int n_ = 0, rows_ = 0;
 };
 
 }  // namespace itasc
