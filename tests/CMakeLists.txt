@@ -13,6 +13,8 @@ add_executable(itasc_tests
   unit/test_estimation.cpp
   unit/test_properties.cpp
   unit/test_peer_equivalence.cpp
+  unit/test_uncertainty_models.cpp
+  unit/test_estimator_recovery.cpp
   ${PROJECT_SOURCE_DIR}/bench/peer_stack.cpp
 )
 target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main itasc_warnings)

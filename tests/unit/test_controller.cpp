@@ -2,7 +2,10 @@
 // bounded near singularities, failing safe on bad input.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "alloc_counter.hpp"
+#include "independent_closure.hpp"
 #include "itasc/runtime/controller.hpp"
 #include "task_fixtures.hpp"
 
@@ -58,25 +61,87 @@ TEST(Controller, SecondaryConstraintsDoNotChangeThePrimaryVelocities) {
   EXPECT_GT(secondary_effect, 1e-3);  // the secondary levels do act
 }
 
+// Seven constraints at one priority for six joints: qdot is the weighted least-squares
+// solution (A^T W A)^-1 A^T W b, with A and b built here independently of the Controller:
+//  * A = d y / d q by central differences (h = 3e-6 rad) of the constrained outputs y(q), each
+//    loop closed by Gauss-Newton on the test's own LoopData (tolerance 1e-14) at q +- h e_j.
+//    Truncation h^2/6 |d3 y / dq3|, with |d3 y / dq3| up to ~1.5e3 here (the error scales as h^2:
+//    2.5e-6 at h = 1e-4), ~2.3e-9; closure error 1e-14 / h ~ 3e-9. Tolerance 2e-8 on A and qdot;
+//  * b = y_d-dot + K_p (y_d - y) from the constraints' trajectories (Trajectory::evaluate),
+//    gains and the y closed here (no moving object: B chi_u-dot = 0).
+// 100 random configurations within 0.05 rad per joint of the task's closed-loop path (seed 2);
+// those where the joint-velocity limits scaled qdot (no longer the least-squares solution) are
+// skipped, but counted: at least 90 must be compared (95 are), so that a skip of every trial
+// fails. (Around q0 at t up to 3 s, as this test drew them before, 92 of 100 were scaled: the
+// target runs away from a robot kept at q0.)
 TEST(Controller, OverConstrainedTaskGivesTheWeightedLeastSquaresSolution) {
   TaskFile tf = example("laser_tracing_weighted");
   tf.task.solver.damping_threshold = 0;  // compare with the undamped closed form
   Controller c(tf.task);
   const int n = tf.task.numJoints(), m = tf.task.numConstraints();
+  ASSERT_GT(m, n) << "over-constrained";
   Eigen::VectorXd qdot(n);
   Eigen::VectorXd w(m);
   for (int i = 0; i < m; ++i) w[i] = tf.task.constraints[static_cast<std::size_t>(i)].weight;
+  IndependentClosure closure(tf.task);
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
+  const double h = 3e-6;
+  int compared = 0;
+  double worst_qdot = 0, worst_A = 0, worst_b = 0;
+  // The trials are taken along the closed-loop run of the task (a second Controller, 1 ms
+  // cycles): at the q of the path at t = 0.03 trial, perturbed. Far from the path the feedback
+  // K_p (y_d - y) asks for more than the joints' velocity limits, and qdot is scaled.
+  Controller path(tf.task);
+  Eigen::VectorXd q_path = tf.task.q0, qdot_path(n), q_at_t = q_path;
+  int cycle = 0;
   for (int trial = 0; trial < 100; ++trial) {
-    Eigen::VectorXd q = tf.task.q0;
+    const double t = trial * 0.03;
+    for (; cycle <= 30 * trial; ++cycle) {  // the path up to and including the cycle at t
+      q_at_t = q_path;
+      ASSERT_NE(path.step(cycle * 1e-3, q_path, qdot_path).health, CycleHealth::Failed);
+      q_path += 1e-3 * qdot_path;
+    }
+    Eigen::VectorXd q = q_at_t;
     for (int i = 0; i < n; ++i) q[i] += u(rng);
-    const CycleStatus st = c.step(trial * 0.03, q, qdot);
+    const CycleStatus st = c.step(t, q, qdot);
+    ASSERT_NE(st.health, CycleHealth::Failed) << "trial " << trial;
     if (st.solver.scaled) continue;
-    const Eigen::MatrixXd& A = c.A();
-    const Eigen::VectorXd ref = (A.transpose() * w.asDiagonal() * A).ldlt().solve(A.transpose() * w.asDiagonal() * c.b());
-    EXPECT_TRUE(matrixNear(qdot, ref, 1e-8)) << "trial " << trial;
+    // A by central differences of y(q), b from the trajectories and y.
+    closure.restartFromInitialGuesses();
+    ASSERT_TRUE(closure.close(q, tf.task.uncertaintyValues())) << "trial " << trial;
+    const Eigen::VectorXd y = closure.outputs(q);
+    Eigen::MatrixXd A(m, n);
+    for (int j = 0; j < n; ++j) {
+      IndependentClosure plus = closure, minus = closure;  // warm-started at q
+      Eigen::VectorXd qp = q, qm = q;
+      qp[j] += h;
+      qm[j] -= h;
+      ASSERT_TRUE(plus.close(qp, tf.task.uncertaintyValues()));
+      ASSERT_TRUE(minus.close(qm, tf.task.uncertaintyValues()));
+      A.col(j) = (plus.outputs(qp) - minus.outputs(qm)) / (2 * h);
+    }
+    Eigen::VectorXd b(m);
+    for (int i = 0; i < m; ++i) {
+      const Constraint& ci = tf.task.constraints[static_cast<std::size_t>(i)];
+      double yd = 0, yd_dot = 0;
+      ci.trajectory.evaluate(t, yd, yd_dot);
+      b[i] = yd_dot + ci.gain * (yd - y[i]);
+    }
+    const Eigen::VectorXd ref = (A.transpose() * w.asDiagonal() * A).ldlt().solve(A.transpose() * w.asDiagonal() * b);
+    worst_qdot = std::max(worst_qdot, (qdot - ref).cwiseAbs().maxCoeff());
+    worst_A = std::max(worst_A, (c.A() - A).cwiseAbs().maxCoeff());
+    worst_b = std::max(worst_b, (c.b() - b).cwiseAbs().maxCoeff());
+    EXPECT_TRUE(matrixNear(c.A(), A, 2e-8)) << "A against finite differences of y(q), trial " << trial;
+    EXPECT_TRUE(matrixNear(c.b(), b, 1e-9)) << "b, trial " << trial;
+    EXPECT_TRUE(matrixNear(qdot, ref, 2e-8)) << "qdot against the weighted least squares, trial " << trial;
+    // The residual is not zero: the compromise is a real one (seven rows, six joints).
+    EXPECT_GT((A * ref - b).norm(), 1e-6) << "trial " << trial;
+    ++compared;
   }
+  std::printf("weighted least squares: %d of 100 trials compared; max |qdot - ref| %.2g, |A - A_fd| %.2g, |b - b_ref| %.2g\n",
+              compared, worst_qdot, worst_A, worst_b);
+  EXPECT_GE(compared, 90) << "trials with scaled qdot are skipped; at most 10 of 100 may be";
 }
 
 TEST(Controller, NearAWristSingularityQdotStaysBoundedAndTheStatusSaysDegraded) {
