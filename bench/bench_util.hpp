@@ -21,6 +21,9 @@ inline volatile double g_sink = 0.0;
 /// nothing (a constant checksum of zero) shows it.
 std::map<std::string, double>& checksums();
 
+/// Notes per benchmark (e.g. a peer's agreement with itasc), printed at the end.
+std::map<std::string, std::string>& notes();
+
 inline void sink(const char* name, double v) {
   g_sink = g_sink + v;
   checksums()[name] += v;
@@ -28,5 +31,9 @@ inline void sink(const char* name, double v) {
 
 /// The same seeded configurations for every peer.
 std::vector<Eigen::VectorXd> seededConfigurations(int n_joints, int count, unsigned seed = 42);
+
+/// The task file that BM_itasc_CycleScaling/n generates (bench_scaling.cpp); `plain`: the
+/// timed configuration (plain EKF), otherwise the one its states are recorded with.
+std::string scalingTask(int n, bool plain);
 
 }  // namespace itasc::bench
