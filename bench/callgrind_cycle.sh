@@ -21,7 +21,7 @@ for bm in itasc peer; do
     calls=$(callgrind_annotate --tree=caller "$out/$bm.out" 2>/dev/null | grep -B1 -E "\*  .*$callee" |
       grep "< .*BM_${bm}_Cycle" | perl -ne 'if (/\(([\d,]+)x\)/) { ($c=$1)=~s/,//g; $C+=$c } END { print $C }')
     callgrind_annotate --inclusive=yes "$out/$bm.out" 2>/dev/null |
-      grep -E "itasc::Controller::(consistency|jacobians|correct)\(|VelocitySolver::solve|symmetricEigenWarm|invert6|itasc::forwardKinematics\(itasc::Robot " |
+      grep -E "itasc::(LoopSet::(consistency|jacobians)|EstimationStage::correct|TaskRows::assemble)\(|VelocitySolver::solve|symmetricEigenWarm|invert6|itasc::forwardKinematics\(itasc::Robot " |
       perl -ne 'if (/^\s*([\d,]+)\s.*?itasc::(?:\(anonymous namespace\)::)?([\w:]+?)\(/) { my ($i, $n) = ($1, $2); $i =~ s/,//g; printf "      %-32s %7.0f per cycle\n", $n, $i/'"$calls"' }'
   fi
 done

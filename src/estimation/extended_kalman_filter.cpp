@@ -199,8 +199,16 @@ EstimatorReport ExtendedKalmanFilter::correctSized(const LinearizedMeasurements&
         ++rep.gated;
         continue;
       }
-      // Lock-out: inflate P (and s) so that this reading lies on the gate, then use it.
-      const double kappa = d2 / opt_.gate;
+      // Lock-out: inflate P by kappa so that this reading lies on the gate, then use it. With
+      // s = (h^T P h + second-order term) + r, the part of s that P carries scales by kappa
+      // (the second-order term, of order P^2, is taken along linearly), and nu^2 / s' = gate
+      // for s' = (s - r) kappa + r, i.e. kappa = (nu^2 / gate - r) / (s - r) (> 1: nu^2 /
+      // gate > s). A reading about which P says nothing (s - r = 0) cannot be reached so.
+      if (!(s - r > 0)) {
+        ++rep.gated;
+        continue;
+      }
+      const double kappa = (nu * nu / opt_.gate - r) / (s - r);
       P *= kappa;
       P_prior *= kappa;
       ph *= kappa;

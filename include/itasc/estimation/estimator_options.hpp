@@ -8,9 +8,10 @@ struct EstimatorOptions {
   /// Mahalanobis gate on each scalar innovation: rejected if nu^2 / S > gate (default 16,
   /// i.e. 4 sigma; a consistent filter rejects 6e-5 of good readings).
   double gate = 16.0;
-  /// Gate lock-out: after this many consecutive gated readings of one measurement the filter,
-  /// not the sensor, is taken to be wrong (overconfident): P is inflated by nu^2 / (gate S)
-  /// so that the reading lies on the gate, and it is used (adaptive fading, Bar-Shalom).
+  /// Gate lock-out: when this many consecutive readings of one measurement fall outside the gate
+  /// (the last of them is not gated), the filter, not the sensor, is taken to be wrong
+  /// (overconfident): P is inflated by kappa = (nu^2 / gate - r) / (S - r), so that the reading
+  /// lies on the gate, and it is used (adaptive fading, Bar-Shalom).
   int lockout = 250;
   /// Observability monitor: information of the readings accumulated with this time constant
   /// (s), checked every `observability_check` updates; a direction is unseen when its
