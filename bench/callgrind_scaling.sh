@@ -26,12 +26,12 @@ for n in $ns; do
   }
   solve=$(incl "itasc::VelocitySolver::solve\(")
   eigen=$(incl "itasc::symmetricEigen(Warm)?\(")
-  cons=$(incl "itasc::Controller::consistency\(")
-  jac=$(incl "itasc::Controller::jacobians\(")
-  corr=$(incl "itasc::Controller::correct\(")
+  cons=$(incl "itasc::LoopSet::consistency\(")
+  jac=$(incl "itasc::LoopSet::jacobians\(")
+  corr=$(incl "itasc::EstimationStage::correct\(")
   per=$(awk -v i="$I" -v c="$C" 'BEGIN { printf "%.0f", i / c }')
   rest=$(awk -v p="$per" -v a="$solve" -v b="$cons" -v d="$jac" -v e="$corr" 'BEGIN { printf "%.0f", p - a - b - d - e }')
   printf "%3s %8s %10s %10s %10s %10s %10s %10s %10s\n" "$n" "$C" "$per" "$solve" "$eigen" "$cons" "$jac" "$corr" "$rest"
 done
-echo "(solve includes eigen: the Jacobi eigen-decomposition of a level's m x m A A^T, used where m > dof)"
+echo "(solve includes eigen: the Jacobi eigen-decomposition of a level's A~ A~^T, or of the normal form A~^T A~ where m > n, used where the fast path does not apply)"
 rm -rf "$out"

@@ -438,6 +438,11 @@ TEST(EstimationConsistency, MonteCarloNeesMatchesItsDimension) {
   RecordProperty("fraction_in_95_band", std::to_string(r.nees_fraction_in_band));
   std::printf("average NEES after 1 s: %.3f (dimension 5), in its 95%% band [%.2f, %.2f] at %.1f%% of the cycles\n",
               mean, r.nees_band_low, r.nees_band_high, 100 * r.nees_fraction_in_band);
+  // The spread of the statistic for a consistent filter: at one cycle the average of 50
+  // independent chi-square(5) values has sd sqrt(2 * 5 / 50) = 0.45; the time average over the
+  // 7000 cycles (strongly correlated within a run) has at most that sd. The band [3.75, 6.65]
+  // is thus at least -2.8 and +3.7 sd wide: a consistent filter fails it with probability
+  // below 0.3%, a filter over- or underconfident by a third of its variance fails it.
   EXPECT_GT(mean, 5 * 0.75);
   EXPECT_LT(mean, 5 * 1.33);
   EXPECT_EQ(r.success_rate, 1.0);
