@@ -121,7 +121,9 @@ TEST(SolverActiveRows, MaskedSolvesEqualTheSvdReferenceOfTheActiveRows) {
         continue;
       }
       EXPECT_EQ(rep.damped, ref.damped) << "trial " << trial;
-      if (!rep.sigma_min_bounded) EXPECT_NEAR(rep.sigma_min, ref.sigma_min, 1e-12 * (1 + A.norm())) << "trial " << trial;
+      if (!rep.sigma_min_bounded) {
+        EXPECT_NEAR(rep.sigma_min, ref.sigma_min, 1e-12 * (1 + A.norm())) << "trial " << trial;
+      }
       // Both are backward stable: they agree to rounding amplified by the conditioning.
       const double amplification = std::max(1.0, 1.0 / (ref.sigma_min * ref.sigma_min));
       EXPECT_LT((qdot - ref.qdot).cwiseAbs().maxCoeff(), 1e-12 * amplification * (1 + ref.qdot.cwiseAbs().maxCoeff()))

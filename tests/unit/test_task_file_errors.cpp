@@ -101,6 +101,7 @@ const std::vector<BadTask>& goodMessages() {
       {"estimated_without_sigma", 13, "uncertainty[0]", {"an estimated coordinate needs 'sigma'"}},
       {"not_a_bool", 13, "uncertainty[0].estimated", {"expected true or false, got 'maybe'"}},
       {"fading_below_one", 16, "fading.plane", {"a fading factor must be >= 1, got 0.5"}},
+      {"process_noise_on_constant", 13, "uncertainty[0].process_noise", {"a constant coordinate has no process noise (use model: random_walk)"}},
       {"measurement_of_joint", 41, "measurements[0].of", {"a measurement is a feature coordinate"}},
       {"velocity_limit_factor_above_one", 40, "solver.velocity_limit_factor", {"must be in (0, 1]"}},
       {"consistency_zero_iterations", 40, "consistency.max_iterations", {"must be from 1 to 1000"}},
