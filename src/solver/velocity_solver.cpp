@@ -116,7 +116,7 @@ bool VelocitySolver::solveWellConditioned(Level& L, int m, double eps, double to
   // would compute x += A~^T G^-1 r and N -= A~^T G^-1 A~ exactly; here by Cholesky, G = L L^T.
   auto&& G = corner<kFull>(L.G, m);
   auto&& C = corner<kFull>(L.C, m);
-  auto&& coef = head<kFull>(L.coef, m);
+  auto coef = L.coef.head(m);  // coef holds max(m, n): always a segment (no resize)
   auto&& r = head<kFull>(L.r, m);
   auto&& Atil = topRows<kFull>(L.Atil, m);
   const double t2 = std::max({eps * eps, tol2, 64.0 * std::numeric_limits<double>::epsilon() * G.trace()});

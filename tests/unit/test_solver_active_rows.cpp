@@ -5,6 +5,7 @@
 
 #include <Eigen/SVD>
 
+#include "alloc_counter.hpp"
 #include "itasc/solver/velocity_solver.hpp"
 #include "test_util.hpp"
 
@@ -181,6 +182,31 @@ TEST(SolverActiveRows, ADroppedLevelLeavesTheNextTheWholeSpace) {
   const Eigen::VectorXd ref = A2.transpose() * (A2 * A2.transpose()).ldlt().solve(b.tail(2));
   EXPECT_EQ(r.status, SolverStatus::Ok);
   EXPECT_TRUE(matrixNear(qdot, ref, 1e-12));
+}
+
+// No solve allocates, the first one included, whatever the mask: levels under and over the
+// joint count, fast path and eigen path (a workspace resized on first use would allocate).
+TEST(SolverActiveRows, NoSolveAllocatesFromTheFirstOn) {
+  std::mt19937 rng(12);
+  const int n = 7;
+  const std::vector<int> prio = {1, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2, 2};
+  const Eigen::MatrixXd A = gaussian(12, n, rng);
+  const Eigen::VectorXd b = gaussian(12, 1, rng);
+  for (bool fast : {true, false}) {
+    SolverOptions o;
+    o.cholesky_fast_path = fast;
+    VelocitySolver s(prio, std::vector<double>(12, 1.0), Eigen::VectorXd::Ones(n), Eigen::VectorXd::Constant(n, 1e300), o);
+    Eigen::VectorXd qdot(n);
+    std::vector<std::uint8_t> active(12, 1);
+    AllocationGuard guard;
+    (void)s.solve(A, b, qdot);
+    for (int k = 0; k < 50; ++k) {
+      for (std::size_t i = 0; i < active.size(); ++i) active[i] = static_cast<std::uint8_t>((k >> (i % 5)) & 1);
+      (void)s.solve(A, b, active.data(), qdot);
+    }
+    guard.release();
+    EXPECT_EQ(guard.count(), 0u) << "fast path " << fast;
+  }
 }
 
 // Wrong sizes fail safe (zero command), they do not read out of bounds.
