@@ -145,7 +145,7 @@ std::unique_ptr<Controller> controllerAt(const Task& task, const CycleState& s, 
     return nullptr;
   }
   for (int f = 0; f < t.numFeatures(); ++f)
-    if (!laserSeesFrontFace(t.features[static_cast<std::size_t>(f)], c->chif(f)) || !(c->chif(f)[5] > 0)) {
+    if (!seesFrontFace(t.features[static_cast<std::size_t>(f)], c->chif(f)) || !(c->chif(f)[5] > 0)) {
       error = "feature " + t.features[static_cast<std::size_t>(f)].name + ": the loop closes behind the laser";
       return nullptr;
     }

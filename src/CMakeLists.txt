@@ -8,6 +8,8 @@ add_library(itasc
   task/task.cpp
   task/loop_closure.cpp
   task/laser_closure.cpp
+  task/ray_cast.cpp
+  task/feature_kinds.cpp
   solver/velocity_solver.cpp
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp
@@ -19,12 +21,14 @@ add_library(itasc
   runtime/controller.cpp
   runtime/startup_batch.cpp
   io/task_file.cpp
-  sim/laser.cpp
   sim/simulator.cpp
   io/run_log.cpp
   io/task_describe.cpp
   io/batch.cpp
 )
+# Feature kinds, one file each (task/feature_kind.hpp): a new file is picked up by itself.
+file(GLOB ITASC_FEATURE_KINDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/task/features/*.cpp)
+target_sources(itasc PRIVATE ${ITASC_FEATURE_KINDS})
 add_library(itasc::itasc ALIAS itasc)
 target_include_directories(itasc PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

@@ -1,5 +1,7 @@
 #include "itasc/io/run_log.hpp"
 
+#include "itasc/task/feature_kind.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -39,7 +41,8 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
   for (int i = 0; i < t.numConstraints(); ++i) {
     const auto& c = t.constraints[static_cast<std::size_t>(i)];
     const bool on_surface = c.output.kind == Output::Kind::Feature &&
-                            t.features[static_cast<std::size_t>(c.output.feature)].isLaser() && c.output.coordinate < 2;
+                            t.features[static_cast<std::size_t>(c.output.feature)].kind->surfaceScale(
+                                t.features[static_cast<std::size_t>(c.output.feature)], c.output.coordinate) > 0;
     spot_constraint_feature_.push_back(on_surface ? c.output.feature : -1);
     spot_constraint_coord_.push_back(on_surface ? c.output.coordinate : -1);
   }
@@ -117,9 +120,9 @@ void RunLog::record(const StepRecord& r) {
     if (f >= 0) {
       const double s = (*r.spot_surface)[static_cast<std::size_t>(f)][spot_constraint_coord_[k]];
       double e = ctl.yd()[i] - s;
-      // On a cylinder the angle error is measured as arc length on the surface (m).
-      if (t.features[static_cast<std::size_t>(f)].type == FeatureType::LaserOnCylinder && spot_constraint_coord_[k] == 1)
-        e *= t.features[static_cast<std::size_t>(f)].radius;
+      // As a length on the surface (m): an angle about a cylinder's axis as its arc.
+      const VirtualKinematicChain& fe = t.features[static_cast<std::size_t>(f)];
+      e *= fe.kind->surfaceScale(fe, spot_constraint_coord_[k]);
       if (std::isfinite(e)) spot_tracking_[k].add(e, after);
     }
   }

@@ -1,5 +1,7 @@
 #include "itasc/io/task_describe.hpp"
 
+#include "itasc/task/feature_kind.hpp"
+
 #include <cstdio>
 #include <sstream>
 
@@ -58,9 +60,9 @@ std::string describeTask(const TaskFile& tf) {
   o << "features (virtual kinematic chains):\n";
   for (const auto& f : t.features) {
     std::vector<std::string> names(f.coordinate_names.begin(), f.coordinate_names.end());
-    o << "  " << f.name << ": " << toString(f.type) << ", o1 = " << t.objects[static_cast<std::size_t>(f.o1)].name
+    o << "  " << f.name << ": " << f.typeName() << ", o1 = " << t.objects[static_cast<std::size_t>(f.o1)].name
       << ", o2 = " << t.objects[static_cast<std::size_t>(f.o2)].name;
-    if (f.type == FeatureType::LaserOnCylinder) o << ", radius " << fmt("%.6g", f.radius);
+    o << f.kind->describeParameters(f);
     o << "\n    X_o1_o2 = " << primitives(f.chain, names) << "\n    initial:";
     for (int c = 0; c < 6; ++c) o << " " << names[static_cast<std::size_t>(c)] << "=" << fmt("%.6g", f.initial[c]);
     o << "\n";

@@ -1,5 +1,7 @@
 #include "itasc/io/task_file.hpp"
 
+#include "itasc/task/feature_kind.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -46,6 +48,9 @@ class Node {
   }
   /// Rejects keys not in `allowed` (typos must not be silently ignored) and keys given twice.
   void allowKeys(std::initializer_list<const char*> allowed) const {
+    allowKeys(std::vector<std::string>(allowed.begin(), allowed.end()));
+  }
+  void allowKeys(const std::vector<std::string>& allowed) const {
     const std::set<std::string> ok(allowed.begin(), allowed.end());
     for (const auto& [key, child] : entries()) {
       if (!ok.count(key)) {
@@ -365,6 +370,40 @@ void parseObjects(const Node& map, Task& task) {
   task.objects.insert(task.objects.begin(), ObjectFrame{"world", "world", -1, {}});
 }
 
+// A feature kind's view of its task-file entry: errors name the file, line and key.
+class NodeFeatureReader final : public FeatureReader {
+ public:
+  explicit NodeFeatureReader(const Node& entry) : f_(entry) {}
+  bool has(const char* key) const override { return f_.has(key); }
+  double positive(const char* key) const override {
+    if (!f_.has(key)) f_.fail(std::string("missing required key '") + key + "'");
+    return f_.positive(key, 0.0);
+  }
+  std::vector<std::string> names(const char* key, std::size_t n) const override {
+    const Node list = f_.required(key);
+    std::vector<std::string> v;
+    if (!list.isSeq()) return v;
+    if (n != 0 && list.size() != n)
+      list.fail("expected a list of " + std::to_string(n) + " names, got " + std::to_string(list.size()));
+    for (std::size_t i = 0; i < list.size(); ++i) v.push_back(list.at(i).toString());
+    return v;
+  }
+  std::vector<double> numbers(const char* key, std::size_t n) const override { return f_.required(key).toDoubles(n); }
+  PrimitiveChain chain(const char* key, const std::function<int(const std::string&)>& coordinate) const override {
+    return parseChain(f_.required(key), coordinate, "feature coordinate");
+  }
+  [[noreturn]] void fail(const char* key, const std::string& what) const override {
+    if (key) f_[key].fail(what);
+    f_.fail(what);
+  }
+  [[noreturn]] void failAt(const char* key, std::size_t i, const std::string& what) const override {
+    f_[key].at(i).fail(what);
+  }
+
+ private:
+  const Node& f_;
+};
+
 void parseFeatures(const Node& map, Task& task) {
   for (const auto& entry : map.entries()) {
     const std::string& name = entry.first;  // not a structured binding: the lambdas below capture it
@@ -377,56 +416,14 @@ void parseFeatures(const Node& map, Task& task) {
       if (i < 0) f[key].fail("unknown object '" + on + "'");
       return i;
     };
-    VirtualKinematicChain v;
-    if (type == "laser_on_plane") {
-      f.allowKeys({"type", "o1", "o2", "initial"});
-      v = makeLaserOnPlane(name, object("o1"), object("o2"));
-    } else if (type == "laser_on_cylinder") {
-      f.allowKeys({"type", "o1", "o2", "radius", "initial"});
-      const double radius = f.positive("radius", 0.0);
-      if (!f.has("radius")) f.fail("missing required key 'radius'");
-      v = makeLaserOnCylinder(name, object("o1"), object("o2"), radius);
-    } else if (type == "frame_to_frame") {
-      f.allowKeys({"type", "o1", "o2", "initial"});
-      v = makeFrameToFrame(name, object("o1"), object("o2"));
-    } else if (type == "custom") {
-      f.allowKeys({"type", "o1", "o2", "coordinates", "submotions", "chain", "initial"});
-      v.name = name;
-      v.type = FeatureType::Custom;
-      v.o1 = object("o1");
-      v.o2 = object("o2");
-      const Node cn = f.required("coordinates");
-      const auto names = cn.isSeq() ? cn.size() : 0;
-      if (names != 6) cn.fail("a custom feature lists exactly six coordinate names");
-      std::set<std::string> unique;
-      for (std::size_t i = 0; i < 6; ++i) {
-        v.coordinate_names[i] = cn.at(i).toString();
-        if (!unique.insert(v.coordinate_names[i]).second) cn.at(i).fail("coordinate name given twice");
-      }
-      v.submotion = {1, 1, 2, 2, 3, 3};
-      if (f.has("submotions")) {
-        const Node sm = f["submotions"];
-        const auto s = sm.toDoubles(6);
-        for (std::size_t i = 0; i < 6; ++i) {
-          if (s[i] != 1 && s[i] != 2 && s[i] != 3) sm.at(i).fail("a submotion is 1, 2 or 3 (I, II, III)");
-          v.submotion[i] = static_cast<int>(s[i]);
-        }
-      }
-      v.chain = parseChain(f.required("chain"), [&](const std::string& c) { return v.coordinateIndex(c); },
-                           "feature coordinate");
-      int motions = 0;
-      std::set<int> used;
-      for (int k = 0; k < v.chain.size(); ++k)
-        if (v.chain[k].type != MotionType::Fixed) {
-          ++motions;
-          used.insert(v.chain[k].coordinate);
-        }
-      if (motions != 6 || used.size() != 6)
-        f["chain"].fail("a VKC needs six primitive motions, one per feature coordinate (found " +
-                        std::to_string(motions) + ")");
-    } else {
-      f["type"].fail("unknown feature type '" + type + "' (laser_on_plane, laser_on_cylinder, frame_to_frame, custom)");
-    }
+    // The feature's kind reads its own keys (feature_kind.hpp): the parser knows no type.
+    const FeatureKind* kind = findFeatureKind(type);
+    if (!kind) f["type"].fail("unknown feature type '" + type + "' (" + featureKindNames() + ")");
+    std::vector<std::string> allowed = {"type", "o1", "o2", "initial"};
+    for (const char* k : kind->keys()) allowed.push_back(k);
+    f.allowKeys(allowed);
+    const int o1 = object("o1"), o2 = object("o2");
+    VirtualKinematicChain v = kind->read(name, o1, o2, NodeFeatureReader(f));
     if (task.featureIndex(name) >= 0) f.fail("feature '" + name + "' is defined twice");
     if (f.has("initial")) {
       const Node init = f["initial"];

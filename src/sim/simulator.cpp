@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "itasc/error.hpp"
-#include "itasc/sim/laser.hpp"
+#include "itasc/task/feature_kind.hpp"
 
 namespace itasc {
 
@@ -17,10 +17,10 @@ Simulator::Simulator(const Task& task, const SimulationOptions& options)
   const Task& t = controller_.task();
   for (const auto& o : t.objects) truth_chains_.emplace_back(o.chain);
   for (int f = 0; f < t.numFeatures(); ++f)
-    if (t.features[static_cast<std::size_t>(f)].isLaser()) lasers_.push_back(f);
+    if (t.features[static_cast<std::size_t>(f)].kind->sensedCoordinate() >= 0) lasers_.push_back(f);
   for (const auto& m : t.measurements) {
     const auto& f = t.features[static_cast<std::size_t>(m.feature)];
-    if (!f.isLaser() || m.coordinate != 5)
+    if (f.kind->sensedCoordinate() < 0 || m.coordinate != f.kind->sensedCoordinate())
       throw ConfigError("measurement '" + m.name + "': the simulator simulates laser distances only (coordinate z of a "
                         "laser_on_plane or laser_on_cylinder feature)");
   }
@@ -45,21 +45,12 @@ void Simulator::sense(double time) {
                                           truth_chains_[static_cast<std::size_t>(fe.o1)]);
     const Pose X_W_O2 = forwardKinematics(o2.chain, chiu_true_.data(), linkPose(truth_robot_, o2.link),
                                           truth_chains_[static_cast<std::size_t>(fe.o2)]);
-    const Eigen::Vector3d p = X_W_O2.p, u = X_W_O2.R.col(2);
-    std::optional<double> s;
-    if (fe.type == FeatureType::LaserOnPlane)
-      s = rayPlane(p, u, X_W_O1.p, X_W_O1.R.col(2));
-    else
-      s = rayCylinder(p, u, X_W_O1.p, X_W_O1.R.col(0), fe.radius);
     const std::size_t fi = static_cast<std::size_t>(f);
-    if (s) {
-      laser_distance_[fi] = *s;
-      spot_[fi] = p + *s * u;
-      const Eigen::Vector3d local = X_W_O1.inverse() * spot_[fi];
-      if (fe.type == FeatureType::LaserOnPlane)
-        spot_surface_[fi] = local.head<2>();
-      else
-        spot_surface_[fi] = Eigen::Vector2d(local.x(), std::atan2(-local.y(), local.z()));  // Rx(alpha) (0,0,R)
+    SensedSpot hit;
+    if (fe.kind->sense(fe, X_W_O1, X_W_O2, hit)) {  // ray cast on the true surface
+      laser_distance_[fi] = hit.distance;
+      spot_[fi] = hit.spot_W;
+      spot_surface_[fi] = hit.surface;
     } else {
       laser_distance_[fi] = kNaN;
       spot_[fi].setConstant(kNaN);

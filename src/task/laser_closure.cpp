@@ -1,5 +1,7 @@
 #include "itasc/task/laser_closure.hpp"
 
+#include "itasc/task/feature_kind.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -25,7 +27,7 @@ bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& 
   Eigen::Vector3d p;  // the laser's origin in o1
   p.noalias() = X1.R.transpose() * (X2.p - X1.p);
   const Eigen::Vector3d dir = M.col(2);  // the beam in o1
-  const bool cylinder = f.type == FeatureType::LaserOnCylinder;
+  const bool cylinder = f.kind == &laserOnCylinderKind();
 
   // Submotions I and III: where the beam meets the surface.
   double z = 0, x = 0, second = 0;  // second: y on the plane, alpha on the cylinder
@@ -153,12 +155,12 @@ bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& 
 }
 
 std::uint8_t laserAngleCoordinates(const VirtualKinematicChain& f) {
-  return f.type == FeatureType::LaserOnCylinder ? 0x1E : 0x1C;  // alpha (1); phi, theta, psi (2 to 4)
+  return f.kind == &laserOnCylinderKind() ? 0x1E : 0x1C;  // alpha (1); phi, theta, psi (2 to 4)
 }
 
 bool laserDistanceRow(const VirtualKinematicChain& f, const LoopData& d, Vector6& row) {
   const std::vector<Pose>& F = d.vkc.X_W_frame;
-  const std::size_t i_f1 = f.type == FeatureType::LaserOnCylinder ? 2 : 1;  // f1: the spot, z along the normal
+  const std::size_t i_f1 = f.kind == &laserOnCylinderKind() ? 2 : 1;  // f1: the spot, z along the normal
   const Eigen::Vector3d n = F[i_f1].R.col(2), dir = F[i_f1 + 4].R.col(2);
   const double nd = n.dot(dir);
   if (!(std::abs(nd) > 1e-12)) return false;
@@ -169,7 +171,7 @@ bool laserDistanceRow(const VirtualKinematicChain& f, const LoopData& d, Vector6
 
 bool laserJacobians(const VirtualKinematicChain& f, LoopData& d) {
   const std::vector<Pose>& F = d.vkc.X_W_frame;
-  const bool cylinder = f.type == FeatureType::LaserOnCylinder;
+  const bool cylinder = f.kind == &laserOnCylinderKind();
   const std::size_t i_f1 = cylinder ? 2 : 1;  // the frame f1: the spot, z along the normal
   const Pose& f1 = F[i_f1];
   const Pose& o2 = F[i_f1 + 4];

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "itasc/kinematics/inverse6.hpp"
-#include "itasc/task/laser_closure.hpp"
+#include "itasc/task/feature_kind.hpp"
 
 namespace itasc {
 
@@ -30,7 +30,7 @@ LoopData::LoopData(const Task& task, int feature)
       Mq(6, task.numJoints()),
       Mu(6, task.numUncertain()),
       angular_block(task.features[static_cast<std::size_t>(feature)].angularBlock()),
-      closed_form(task.consistency.closed_form && task.features[static_cast<std::size_t>(feature)].isLaser()) {
+      closed_form(task.consistency.closed_form && task.features[static_cast<std::size_t>(feature)].kind->hasClosedForm()) {
   Jq.setZero();
   Ju.setZero();
   Mq.setZero();
@@ -68,10 +68,7 @@ void vkcJacobian(const Task& task, int feature, LoopData& d) {
   addJacobian(f.chain, d.vkc, f.chain.size() - 1, d.X_W_O2_vkc.p, 1.0, d.J_vkc);
 }
 
-bool laserSeesFrontFace(const VirtualKinematicChain& f, const Vector6& chif) {
-  if (!f.isLaser()) return true;
-  return chif[5] > 0 && std::cos(chif[2]) * std::cos(chif[3]) < 0;
-}
+bool seesFrontFace(const VirtualKinematicChain& f, const Vector6& chif) { return f.kind->seesFrontFace(f, chif); }
 
 namespace {
 double residualNorm(const Vector6& e) { return e.cwiseAbs().maxCoeff(); }
@@ -115,26 +112,24 @@ double invertVkcJacobian(LoopData& d) {
 }
 }  // namespace
 
-bool spotBehindSensor(const VirtualKinematicChain& f, const Vector6& chif) { return f.isLaser() && !(chif[5] > 0); }
+bool spotBehindSensor(const VirtualKinematicChain& f, const Vector6& chif) { return f.kind->spotBehindSensor(f, chif); }
 
-std::string physicalProblem(const VirtualKinematicChain& f, const Vector6& chif) {
-  if (!spotBehindSensor(f, chif)) return "";
-  return "the laser's spot lies behind the laser (z = " + std::to_string(chif[5]) + " m)";
-}
+std::string physicalProblem(const VirtualKinematicChain& f, const Vector6& chif) { return f.kind->physicalProblem(f, chif); }
 
 bool closedPhysically(const VirtualKinematicChain& f, LoopStatus s, const Vector6& chif) {
   return (s == LoopStatus::Converged || s == LoopStatus::NearSingular) && !spotBehindSensor(f, chif);
 }
 
 std::uint8_t closedFormAngleCoordinates(const VirtualKinematicChain& f) {
-  return f.isLaser() ? laserAngleCoordinates(f) : 0;
+  return f.kind->hasClosedForm() ? f.kind->angleCoordinates(f) : 0;
 }
 
 LoopStatus makeConsistent(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu,
                           LoopData& d, int max_iterations) {
   if (d.closed_form) {
     objectPoses(task, feature, robot, chiu, d);
-    if (closeLaserLoop(task.features[static_cast<std::size_t>(feature)], task.consistency.tolerance, d)) {
+    const VirtualKinematicChain& f = task.features[static_cast<std::size_t>(feature)];
+    if (f.kind->closeLoop(f, task.consistency.tolerance, d)) {
       d.iterations = 0;
       return LoopStatus::Converged;
     }
@@ -184,7 +179,7 @@ LoopStatus makeConsistentIteratively(const Task& task, int feature, const RobotD
     chord = chord && d.residual < 1e-2 * previous;
   }
   const VirtualKinematicChain& f = task.features[static_cast<std::size_t>(feature)];
-  if (d.residual <= opt.no_solution_residual && laserSeesFrontFace(f, d.chif))
+  if (d.residual <= opt.no_solution_residual && seesFrontFace(f, d.chif))
     return d.residual <= opt.tolerance ? LoopStatus::Converged : LoopStatus::NotConverged;
   d.chif = chif_start;
   d.jinv_valid = false;
@@ -206,15 +201,19 @@ LoopStatus loopJacobians(const Task& task, int feature, const RobotData& robot, 
   addJacobian(o2.chain, d.o2, o2.chain.size() - 1, p, 1.0, d.Ju);
   addJacobian(o1.chain, d.o1, o1.chain.size() - 1, p, -1.0, d.Ju);
 
-  // The estimator's H of a laser's distance: the z row of J_vkc^-1 in closed form, alone.
-  if (!with_q && d.closed_form && rows == (1u << 5)) {
-    Vector6 rz;
-    if (!laserDistanceRow(f, d, rz)) return LoopStatus::Singular;
-    return productRows(rz.transpose(), 5, d.Ju, d.Mu) ? LoopStatus::Converged : LoopStatus::NonFinite;
+  // The estimator's H of a single read coordinate (a laser's distance): its row of J_vkc^-1 in
+  // closed form, alone, where the kind has it.
+  if (!with_q && d.closed_form) {
+    Vector6 row;
+    int index = -1;
+    const int r = f.kind->inverseRow(f, d, rows, index, row);
+    if (r == 0) return LoopStatus::Singular;
+    if (r > 0) return productRows(row, index, d.Ju, d.Mu) ? LoopStatus::Converged : LoopStatus::NonFinite;
   }
 
-  // A laser's J_vkc and its inverse in closed form (laser_closure.hpp), else numerically.
-  if (d.closed_form && laserJacobians(f, d)) {
+  // J_vkc and its inverse in closed form where the kind has them (a laser: laser_closure.hpp),
+  // else numerically.
+  if (d.closed_form && f.kind->jacobians(f, d)) {
     conditionOfInverse(d);
   } else {
     vkcJacobian(task, feature, d);

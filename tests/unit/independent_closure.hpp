@@ -31,7 +31,7 @@ class IndependentClosure {
       status_[static_cast<std::size_t>(f)] = makeConsistent(task_, f, rd_, chiu, L);
       const bool closed = status_[static_cast<std::size_t>(f)] == LoopStatus::Converged ||
                           status_[static_cast<std::size_t>(f)] == LoopStatus::NearSingular;
-      ok = ok && closed && (!task_.features[static_cast<std::size_t>(f)].isLaser() || L.chif[5] > 0);
+      ok = ok && closed && !spotBehindSensor(task_.features[static_cast<std::size_t>(f)], L.chif);
     }
     return ok;
   }

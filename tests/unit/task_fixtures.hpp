@@ -25,7 +25,8 @@ inline void drawNearStart(const Task& t, std::mt19937& rng, Eigen::VectorXd& q, 
 
 /// The laser scene of examples/laser_tracing_known.yaml, with every geometric parameter an
 /// uncertainty coordinate (plane, barrel, both laser mountings as in eq. 10), plus a
-/// frame-to-frame feature from link3 to the flange and a custom VKC, for test batteries.
+/// frame-to-frame feature from link3 to the flange, a custom VKC and a point-to-point distance
+/// (the worked example of a new kind), for test batteries.
 inline std::string allFeaturesYaml(bool estimated = false) {
   const std::string e = estimated ? ", estimated: true, sigma: 0.01" : "";
   return R"(
@@ -64,6 +65,7 @@ features:
     coordinates: [c1, c2, c3, c4, c5, c6]
     chain: [{rz: c1}, {xyz: [0.1, 0, 0]}, {ty: c2}, {rx: c3}, {tz: c4}, {ry: c5}, {rpy: [0.1, 0.2, 0.3]}, {tx: c6}]
     initial: {c4: -0.3}
+  d: {type: point_to_point, o1: elbow, o2: tool, initial: {distance: 0.4}}
 constraints:
   - {output: a.x, trajectory: 0.6}
   - {output: a.y, trajectory: 0.0}

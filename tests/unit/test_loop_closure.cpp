@@ -186,7 +186,7 @@ TEST_P(LoopClosure, VkcJacobianInversesEqualAFullyPivotedLu) {
               GetParam().c_str(), worst_blocks, worst_gj, d.closed_form ? "closed form" : "blocks", worst_loop);
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryFeatureType, LoopClosure, ::testing::Values("a", "b", "p", "c"),
+INSTANTIATE_TEST_SUITE_P(EveryFeatureType, LoopClosure, ::testing::Values("a", "b", "p", "c", "d"),
                          [](const auto& info) { return info.param; });
 
 TEST(LoopClosureStatus, GrazingBeamIsASingularFeature) {
@@ -225,14 +225,14 @@ TEST(LoopClosureStatus, LaserLoopsMustMeetTheFrontFaceInFrontOfTheLaser) {
   const VirtualKinematicChain v = makeLaserOnCylinder("b", 0, 1, 0.285);
   Vector6 c;
   c << 0.5, 0.1, M_PI, 0.0, 0.0, 0.4;  // beam against the outward normal, spot ahead
-  EXPECT_TRUE(laserSeesFrontFace(v, c));
+  EXPECT_TRUE(seesFrontFace(v, c));
   c[2] = 0.0;  // beam along the outward normal: the far side of the barrel, seen from inside
-  EXPECT_FALSE(laserSeesFrontFace(v, c));
+  EXPECT_FALSE(seesFrontFace(v, c));
   c << 0.5, 0.1, M_PI, 0.0, 0.0, -0.4;  // spot behind the laser
-  EXPECT_FALSE(laserSeesFrontFace(v, c));
+  EXPECT_FALSE(seesFrontFace(v, c));
   c << 0.5, 0.1, M_PI - 1.0, 0.4, 0.0, 0.4;  // oblique but still entering the surface
-  EXPECT_TRUE(laserSeesFrontFace(v, c));
-  EXPECT_TRUE(laserSeesFrontFace(makeFrameToFrame("p", 0, 1), Vector6::Zero()));  // no such rule
+  EXPECT_TRUE(seesFrontFace(v, c));
+  EXPECT_TRUE(seesFrontFace(makeFrameToFrame("p", 0, 1), Vector6::Zero()));  // no such rule
 }
 
 // The block inverse on random matrices, and its refusals: an angular block or a Schur

@@ -2,6 +2,8 @@
 // ConfigError "<file>:<line>: <key path>: <what>" that names the file, the line of the fault,
 // its key path and the specific complaint; `itasc run` on it exits with 2 and creates nothing.
 #include <gtest/gtest.h>
+
+#include "itasc/task/feature_kind.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -272,7 +274,7 @@ TEST(TaskFile, TheLaserTracingExampleLoads) {
   EXPECT_EQ(t.numUncertain(), 5);
   EXPECT_EQ(t.objects.size(), 5u);  // world, plane, barrel, laser_a, laser_b
   ASSERT_EQ(t.numFeatures(), 2);
-  EXPECT_EQ(t.features[1].type, FeatureType::LaserOnCylinder);
+  EXPECT_EQ(t.features[1].kind, &laserOnCylinderKind());
   EXPECT_DOUBLE_EQ(t.features[1].radius, 0.285);
   ASSERT_EQ(t.numConstraints(), 4);
   EXPECT_EQ(t.constraints[3].name, "alphab");

@@ -21,7 +21,7 @@
 //    the one Gauss-Newton reaches from there.
 // The front face is met by construction: d_z = cos phi cos theta < 0 on the plane, and on the
 // cylinder the normal (0, -sin alpha, cos alpha) has n.d = -sqrt(b^2 - a c) / R < 0 at the
-// entering root (laserSeesFrontFace).
+// entering root (seesFrontFace, the laser kinds' front-face rule).
 //
 // The VKC's frames are then written from these cosines and sines (no trigonometric call but the
 // atan2 of each angle), exactly as forwardKinematics composes them, and the residual is that of
@@ -31,7 +31,7 @@
 
 namespace itasc {
 
-/// The closed-form consistency step of a laser feature (f.isLaser()). Precondition: d.X_W_O1 and
+/// The closed-form consistency step of a laser feature (a laser_on_plane or laser_on_cylinder kind). Precondition: d.X_W_O1 and
 /// d.X_W_O2 at the current (q, chi_u). On success fills d.chif, d.vkc's frames, d.X_W_O2_vkc and
 /// d.residual (<= tolerance) and returns true. Returns false, with d.chif unchanged, where the
 /// closed form does not apply and the caller iterates instead: the beam misses the surface's

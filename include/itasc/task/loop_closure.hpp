@@ -26,7 +26,7 @@ enum class LoopStatus : std::uint8_t {
   NotConverged,  ///< iteration cap reached with a small residual (< no_solution_residual): degraded
   NoSolution,    ///< iteration cap reached far from closure, e.g. a laser beam that misses its
                  ///< surface, or a laser loop closed on the surface's back face (see
-                 ///< laserSeesFrontFace): no physical solution; chi_f kept at its previous value: failed
+                 ///< seesFrontFace): no physical solution; chi_f kept at its previous value: failed
   Singular,      ///< J_f singular (feature singularity, e.g. gimbal lock, grazing beam): failed
   NonFinite,     ///< a non-finite input or result: chi_f kept at its previous value: failed
 };
@@ -35,12 +35,12 @@ inline bool isFailure(LoopStatus s) {
   return s == LoopStatus::Singular || s == LoopStatus::NonFinite || s == LoopStatus::NoSolution;
 }
 
-/// A laser feature's loop closes geometrically also where its beam meets the surface from
-/// behind (the far side of a barrel, the back of a plane, or behind the laser). A physical
-/// reading needs the spot in front of the laser (z > 0) and the beam entering the surface:
-/// the beam (z of f2) against the outward normal (z of f1), cos(phi) cos(theta) < 0 for the
-/// X-Y-Z sequence of submotion II. Always true for non-laser features.
-bool laserSeesFrontFace(const VirtualKinematicChain& f, const Vector6& chif);
+/// A loop can close geometrically also where it is not physical: a laser's beam meets its
+/// surface from behind (the far side of a barrel, the back of a plane, or behind the laser).
+/// The feature's kind decides (FeatureKind::seesFrontFace): a laser needs the spot in front of
+/// it (z > 0) and the beam (z of f2) against the outward normal (z of f1), cos(phi) cos(theta)
+/// < 0 for the X-Y-Z sequence of submotion II. Always true for the other shipped kinds.
+bool seesFrontFace(const VirtualKinematicChain& f, const Vector6& chif);
 
 /// Physical validity of a feature's closed loop, asked by generic code instead of a type:
 /// the spot lies behind the sensor (a laser's distance z <= 0, or not finite); false for

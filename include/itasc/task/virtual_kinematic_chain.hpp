@@ -19,6 +19,11 @@
 //  * frame_to_frame: o2 relative to o1 as f1 = o1 Tx(x) Ty(y) Tz(z), f2 = f1 Rz(yaw) Ry(pitch)
 //    Rx(roll) (Z-Y-X about moving axes, gimbal lock at pitch = +-pi/2), o2 = f2.
 //  * custom: any six primitives written by the user.
+//  * point_to_point (the worked example of a new kind, docs/design.md): the distance between the
+//      origins of o1 and o2, f1 = o1 Rz(yaw) Ry(pitch) (the direction to o2, Z-Y about moving
+//      axes), f2 = f1 Tx(d), o2 = f2 Rz(a) Ry(b) Rx(c) (o2's orientation).
+// Each kind is one unit (task/feature_kind.hpp, src/task/features/): generic code asks the
+// chain's kind, never a type name.
 
 #include <array>
 #include <string>
@@ -27,13 +32,12 @@
 
 namespace itasc {
 
-enum class FeatureType { LaserOnPlane, LaserOnCylinder, FrameToFrame, Custom };
-
-const char* toString(FeatureType t);
+class FeatureKind;
+const FeatureKind& customKind();  // feature_kind.hpp: the kind of a hand-built VKC
 
 struct VirtualKinematicChain {
   std::string name;
-  FeatureType type = FeatureType::Custom;
+  const FeatureKind* kind = &customKind();  ///< the feature type (feature_kind.hpp); set by its builder
   int o1 = -1, o2 = -1;         ///< object frame indices
   PrimitiveChain chain;         ///< X_O1_O2(chi_f), coordinates 0..5
   std::array<std::string, 6> coordinate_names;
@@ -41,6 +45,8 @@ struct VirtualKinematicChain {
   Vector6 initial = Vector6::Zero();  ///< initial guess of chi_f for the first consistency step
   double radius = 0.0;          ///< laser_on_cylinder: R (m)
 
+  /// The kind's task-file name.
+  const char* typeName() const;
   /// Index of a coordinate by name, -1 if absent.
   int coordinateIndex(const std::string& name) const;
   /// The three coordinates whose columns of J_vkc carry an invertible angular block, so that
@@ -48,13 +54,12 @@ struct VirtualKinematicChain {
   /// II (phi, theta, psi of the lasers; yaw, pitch, roll of frame_to_frame); for a custom VKC
   /// its three rotations if it has exactly three, else {-1, -1, -1} (Gauss-Jordan).
   std::array<int, 3> angularBlock() const;
-  /// True for the laser features, whose coordinate `z` (index 5) is the distance along the beam.
-  bool isLaser() const { return type == FeatureType::LaserOnPlane || type == FeatureType::LaserOnCylinder; }
 };
 
 /// Builders of the feature library (throw std::invalid_argument on bad parameters).
 VirtualKinematicChain makeLaserOnPlane(std::string name, int o1, int o2);
 VirtualKinematicChain makeLaserOnCylinder(std::string name, int o1, int o2, double radius);
 VirtualKinematicChain makeFrameToFrame(std::string name, int o1, int o2);
+VirtualKinematicChain makePointToPoint(std::string name, int o1, int o2);
 
 }  // namespace itasc

@@ -1,4 +1,4 @@
-#include "itasc/sim/laser.hpp"
+#include "itasc/task/ray_cast.hpp"
 
 #include <cmath>
 

@@ -1,5 +1,6 @@
 #pragma once
-// The simulated truth of a laser (MATH.md "Simulated laser"): a ray from the laser origin p
+// Ray casting, the simulated truth of a laser (MATH.md "Simulated laser"), in the task layer
+// because the laser feature kinds own their simulated sensor: a ray from the laser origin p
 // along its beam u (the z axis of its frame o2) cast on the true surface, independently of
 // chi_f and of the loop closure.
 //  * plane through c with unit normal n: s = n.(c - p) / (n.u), valid if n.u < 0 and s > 0;

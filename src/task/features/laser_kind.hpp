@@ -1,0 +1,53 @@
+#pragma once
+// What the two laser kinds share (paper eq. 1-6): submotions II and III (the X-Y-Z Euler
+// angles of the beam, the distance z back along it), the closed form (laser_closure.hpp), the
+// front-face rule and the distance reading. Private to src/task/features/.
+
+#include <cmath>
+#include <string>
+
+#include "itasc/task/feature_kind.hpp"
+#include "itasc/task/laser_closure.hpp"
+
+namespace itasc::detail {
+
+// Submotion II (f1 -> f2, Euler X-Y-Z) and III (f2 -> o2: back along the beam) of the lasers.
+inline void addLaserSubmotionsIIandIII(PrimitiveChain& c) {
+  constexpr MotionType T = MotionType::Prismatic, R = MotionType::Revolute;
+  c.addMotion(Pose::Identity(), R, Eigen::Vector3d::UnitX(), 2);   // phi
+  c.addMotion(Pose::Identity(), R, Eigen::Vector3d::UnitY(), 3);   // theta
+  c.addMotion(Pose::Identity(), R, Eigen::Vector3d::UnitZ(), 4);   // psi
+  c.addMotion(Pose::Identity(), T, -Eigen::Vector3d::UnitZ(), 5);  // z: o2 = f2 Tz(-z)
+}
+
+class LaserKind : public FeatureKind {
+ public:
+  static constexpr int kDistance = 5;  // coordinate z: the distance along the beam
+  std::array<int, 3> angularBlock(const VirtualKinematicChain&) const override { return {2, 3, 4}; }
+  bool hasClosedForm() const override { return true; }
+  bool closeLoop(const VirtualKinematicChain& f, double tolerance, LoopData& d) const override {
+    return closeLaserLoop(f, tolerance, d);
+  }
+  bool jacobians(const VirtualKinematicChain& f, LoopData& d) const override { return laserJacobians(f, d); }
+  int inverseRow(const VirtualKinematicChain& f, const LoopData& d, std::uint8_t rows, int& index,
+                 Vector6& row) const override {
+    if (rows != (1u << kDistance)) return -1;  // H of the distance alone: its row in closed form
+    index = kDistance;
+    return laserDistanceRow(f, d, row) ? 1 : 0;
+  }
+  std::uint8_t angleCoordinates(const VirtualKinematicChain& f) const override { return laserAngleCoordinates(f); }
+  // A physical reading needs the spot in front of the laser (z > 0) and the beam entering the
+  // surface: the beam (z of f2) against the outward normal (z of f1), cos(phi) cos(theta) < 0
+  // for the X-Y-Z sequence of submotion II.
+  bool seesFrontFace(const VirtualKinematicChain&, const Vector6& c) const override {
+    return c[kDistance] > 0 && std::cos(c[2]) * std::cos(c[3]) < 0;
+  }
+  bool spotBehindSensor(const VirtualKinematicChain&, const Vector6& c) const override { return !(c[kDistance] > 0); }
+  std::string physicalProblem(const VirtualKinematicChain& f, const Vector6& c) const override {
+    if (!spotBehindSensor(f, c)) return "";
+    return "the laser's spot lies behind the laser (z = " + std::to_string(c[kDistance]) + " m)";
+  }
+  int sensedCoordinate() const override { return kDistance; }
+};
+
+}  // namespace itasc::detail

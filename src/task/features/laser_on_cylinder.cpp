@@ -1,0 +1,66 @@
+// laser_on_cylinder (paper eq. 4-6): o1 on the axis, x along it;
+//   f1 = o1 Tx(x) Rx(alpha) Tz(R) (the spot on the surface, z along the outward normal),
+//   f2, o2 as for the plane. Task-file key: radius (m, > 0).
+#include <stdexcept>
+
+#include "itasc/kinematics/pose.hpp"
+#include "itasc/task/ray_cast.hpp"
+#include "laser_kind.hpp"
+
+namespace itasc {
+
+namespace {
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+class LaserOnCylinder final : public detail::LaserKind {
+ public:
+  const char* name() const override { return "laser_on_cylinder"; }
+  std::vector<const char*> keys() const override { return {"radius"}; }
+  VirtualKinematicChain read(std::string n, int o1, int o2, const FeatureReader& r) const override {
+    return makeLaserOnCylinder(std::move(n), o1, o2, r.positive("radius"));
+  }
+  std::string describeParameters(const VirtualKinematicChain& f) const override { return ", radius " + number(f.radius); }
+  bool sense(const VirtualKinematicChain& f, const Pose& X_W_O1, const Pose& X_W_O2, SensedSpot& s) const override {
+    const Eigen::Vector3d p = X_W_O2.p, u = X_W_O2.R.col(2);
+    const std::optional<double> hit = rayCylinder(p, u, X_W_O1.p, X_W_O1.R.col(0), f.radius);
+    if (!hit) return false;
+    s.distance = *hit;
+    s.spot_W = p + *hit * u;
+    const Eigen::Vector3d local = X_W_O1.inverse() * s.spot_W;
+    s.surface = Eigen::Vector2d(local.x(), std::atan2(-local.y(), local.z()));  // x, alpha: Rx(alpha) (0, 0, R)
+    return true;
+  }
+  double surfaceScale(const VirtualKinematicChain& f, int c) const override {
+    return c == 0 ? 1.0 : (c == 1 ? f.radius : 0.0);  // x; alpha, an arc of radius R
+  }
+};
+}  // namespace
+
+const FeatureKind& laserOnCylinderKind() {
+  static const LaserOnCylinder kind;
+  return kind;
+}
+
+VirtualKinematicChain makeLaserOnCylinder(std::string name, int o1, int o2, double radius) {
+  if (!(radius > 0) || !std::isfinite(radius)) throw std::invalid_argument("cylinder radius must be positive");
+  VirtualKinematicChain v;
+  v.name = std::move(name);
+  v.kind = &laserOnCylinderKind();
+  v.o1 = o1;
+  v.o2 = o2;
+  v.radius = radius;
+  v.chain.addMotion(Pose::Identity(), MotionType::Prismatic, Eigen::Vector3d::UnitX(), 0);  // x along the axis
+  v.chain.addMotion(Pose::Identity(), MotionType::Revolute, Eigen::Vector3d::UnitX(), 1);   // alpha about the axis
+  v.chain.addFixed(Pose::Translation(Eigen::Vector3d(0, 0, radius)));                       // onto the surface
+  detail::addLaserSubmotionsIIandIII(v.chain);
+  v.coordinate_names = {"x", "alpha", "phi", "theta", "psi", "z"};
+  v.submotion = {1, 1, 2, 2, 2, 3};
+  v.initial << 0, 0, M_PI, 0, 0, 0.5;
+  return v;
+}
+
+}  // namespace itasc

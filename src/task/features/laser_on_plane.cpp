@@ -1,0 +1,48 @@
+// laser_on_plane (paper eq. 1-3): o1 on the plane, z along the normal towards the laser;
+//   f1 = o1 Tx(x) Ty(y) (the spot), f2 = f1 Rx(phi) Ry(theta) Rz(psi), o2 = f2 Tz(-z).
+#include "itasc/task/ray_cast.hpp"
+#include "laser_kind.hpp"
+
+namespace itasc {
+
+namespace {
+class LaserOnPlane final : public detail::LaserKind {
+ public:
+  const char* name() const override { return "laser_on_plane"; }
+  VirtualKinematicChain read(std::string n, int o1, int o2, const FeatureReader&) const override {
+    return makeLaserOnPlane(std::move(n), o1, o2);
+  }
+  bool sense(const VirtualKinematicChain&, const Pose& X_W_O1, const Pose& X_W_O2, SensedSpot& s) const override {
+    const Eigen::Vector3d p = X_W_O2.p, u = X_W_O2.R.col(2);
+    const std::optional<double> hit = rayPlane(p, u, X_W_O1.p, X_W_O1.R.col(2));
+    if (!hit) return false;
+    s.distance = *hit;
+    s.spot_W = p + *hit * u;
+    s.surface = (X_W_O1.inverse() * s.spot_W).head<2>();  // x, y on the plane
+    return true;
+  }
+  double surfaceScale(const VirtualKinematicChain&, int c) const override { return c < 2 ? 1.0 : 0.0; }
+};
+}  // namespace
+
+const FeatureKind& laserOnPlaneKind() {
+  static const LaserOnPlane kind;
+  return kind;
+}
+
+VirtualKinematicChain makeLaserOnPlane(std::string name, int o1, int o2) {
+  VirtualKinematicChain v;
+  v.name = std::move(name);
+  v.kind = &laserOnPlaneKind();
+  v.o1 = o1;
+  v.o2 = o2;
+  v.chain.addMotion(Pose::Identity(), MotionType::Prismatic, Eigen::Vector3d::UnitX(), 0);  // x
+  v.chain.addMotion(Pose::Identity(), MotionType::Prismatic, Eigen::Vector3d::UnitY(), 1);  // y
+  detail::addLaserSubmotionsIIandIII(v.chain);
+  v.coordinate_names = {"x", "y", "phi", "theta", "psi", "z"};
+  v.submotion = {1, 1, 2, 2, 2, 3};
+  v.initial << 0, 0, M_PI, 0, 0, 0.5;
+  return v;
+}
+
+}  // namespace itasc
