@@ -60,6 +60,12 @@ Controller::Controller(std::shared_ptr<const Task> task)
   loops_.closeInitial(robot_data_, t.q0, chiu_);
 }
 
+int Controller::constraintIndex(const std::string& name) const {
+  for (int i = 0; i < task_->numConstraints(); ++i)
+    if (task_->constraints[static_cast<std::size_t>(i)].name == name) return i;
+  return -1;
+}
+
 bool Controller::resetEstimate(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
   if (!estimation_.active()) return true;
   estimation_.reset(mean, covariance, chiu_);

@@ -1,5 +1,7 @@
 #include "itasc/runtime/task_rows.hpp"
 
+#include <cmath>
+
 namespace itasc {
 
 TaskRows::TaskRows(const Task& task) : task_(task) {
@@ -9,17 +11,49 @@ TaskRows::TaskRows(const Task& task) : task_(task) {
     if (c.output.kind == Output::Kind::Feature)
       constrained_[static_cast<std::size_t>(c.output.feature)] |= static_cast<std::uint8_t>(1u << c.output.coordinate);
   active_.assign(static_cast<std::size_t>(m), 1);
+  for (const Constraint& c : task_.constraints) gain_.push_back(c.gain);
+  held_.assign(static_cast<std::size_t>(m), 0);
+  held_value_.assign(static_cast<std::size_t>(m), 0.0);
   A_.setZero(m, task_.numJoints());
   b_.setZero(m);
   y_.setZero(m);
   yd_.setZero(m);
 }
 
+bool TaskRows::holdTarget(int row, double value) {
+  if (row < 0 || row >= task_.numConstraints() || !std::isfinite(value)) return false;
+  held_[static_cast<std::size_t>(row)] = 1;
+  held_value_[static_cast<std::size_t>(row)] = value;
+  return true;
+}
+
+bool TaskRows::releaseTarget(int row) {
+  if (row < 0 || row >= task_.numConstraints()) return false;
+  held_[static_cast<std::size_t>(row)] = 0;
+  return true;
+}
+
+bool TaskRows::setGain(int row, double gain) {
+  if (row < 0 || row >= task_.numConstraints() || !(gain >= 0) || !std::isfinite(gain)) return false;
+  gain_[static_cast<std::size_t>(row)] = gain;
+  return true;
+}
+
+void TaskRows::target(int i, double t, double& yd, double& yd_dot) const {
+  const std::size_t k = static_cast<std::size_t>(i);
+  if (held_[k]) {
+    yd = held_value_[k];
+    yd_dot = 0.0;
+  } else {
+    task_.constraints[k].trajectory.evaluate(t, yd, yd_dot);
+  }
+}
+
 void TaskRows::outputs(double t, const Eigen::VectorXd& q, const std::vector<LoopData>& loops) {
   for (int i = 0; i < task_.numConstraints(); ++i) {
     const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
     double yd_dot = 0;
-    c.trajectory.evaluate(t, yd_[i], yd_dot);
+    target(i, t, yd_[i], yd_dot);
     y_[i] = c.output.kind == Output::Kind::Feature ? loops[static_cast<std::size_t>(c.output.feature)].chif[c.output.coordinate]
                                                    : q[c.output.joint];
   }
@@ -30,7 +64,7 @@ void TaskRows::assemble(double t, const Eigen::VectorXd& q, const std::vector<Lo
   for (int i = 0; i < task_.numConstraints(); ++i) {
     const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
     double yd = 0, yd_dot = 0;
-    c.trajectory.evaluate(t, yd, yd_dot);
+    target(i, t, yd, yd_dot);
     double bu = 0;
     if (c.output.kind == Output::Kind::Feature) {
       const LoopData& L = loops[static_cast<std::size_t>(c.output.feature)];
@@ -43,7 +77,7 @@ void TaskRows::assemble(double t, const Eigen::VectorXd& q, const std::vector<Lo
       A_(i, c.output.joint) = 1.0;
     }
     yd_[i] = yd;
-    b_[i] = yd_dot + c.gain * (yd - y_[i]) + bu;
+    b_[i] = yd_dot + gain_[static_cast<std::size_t>(i)] * (yd - y_[i]) + bu;
   }
 }
 

@@ -44,6 +44,19 @@ class Controller {
   /// The same for a task without measurements.
   CycleStatus step(double t, const Eigen::VectorXd& q, Eigen::VectorXd& qdot) { return step(t, q, no_z_, qdot); }
 
+  /// References that change online (TaskRows::holdTarget, setGain), by constraint name: hold
+  /// the constraint's target at `value` (its unit; ydot_d = 0) until released; set its K_p.
+  /// The shared task stays as it was. Between cycles; false for an unknown name or a bad value.
+  bool holdTarget(const std::string& constraint, double value) { return rows_.holdTarget(constraintIndex(constraint), value); }
+  bool releaseTarget(const std::string& constraint) { return rows_.releaseTarget(constraintIndex(constraint)); }
+  bool setGain(const std::string& constraint, double gain) { return rows_.setGain(constraintIndex(constraint), gain); }
+  /// The same by constraint index (constraintIndex), for the control loop: no string.
+  bool holdTarget(int constraint, double value) { return rows_.holdTarget(constraint, value); }
+  bool releaseTarget(int constraint) { return rows_.releaseTarget(constraint); }
+  bool setGain(int constraint, double gain) { return rows_.setGain(constraint, gain); }
+  /// Index of a constraint by name, -1 if none.
+  int constraintIndex(const std::string& name) const;
+
   const Task& task() const { return *task_; }
   const std::shared_ptr<const Task>& sharedTask() const { return task_; }
   /// The model's current chi_u (estimates for estimated coordinates, values for known ones).

@@ -24,6 +24,16 @@ class TaskRows {
   /// y and y_d only (a cycle that does not solve: chi_f of a failed loop is its last good value).
   void outputs(double t, const Eigen::VectorXd& q, const std::vector<LoopData>& loops);
 
+  /// References that change while the task runs, on the rows' own data (the shared task stays
+  /// read-only, so parallel controllers never see each other's changes). Row i is constraint i.
+  /// A held target replaces the trajectory by the constant `value` (ydot_d = 0) until released;
+  /// the gain K_p (1/s, >= 0) starts at the constraint's. No allocation; false (and nothing
+  /// changed) for a row out of range or a non-finite or negative value.
+  bool holdTarget(int row, double value);
+  bool releaseTarget(int row);
+  bool setGain(int row, double gain);
+  double gain(int row) const { return gain_[static_cast<std::size_t>(row)]; }
+
   /// Per feature: the coordinates of its chi_f that some constraint reads (bit i: coordinate i).
   const std::vector<std::uint8_t>& constrainedCoordinates() const { return constrained_; }
   /// The mask of the rows that count (1) in the solve (VelocitySolver::solve): every row while
@@ -36,7 +46,12 @@ class TaskRows {
 
  private:
   const Task& task_;
+  /// y_d, ydot_d of row i at t: its trajectory, or its held target.
+  void target(int i, double t, double& yd, double& yd_dot) const;
+
   std::vector<std::uint8_t> constrained_, active_;
+  std::vector<double> gain_, held_value_;
+  std::vector<std::uint8_t> held_;
   Eigen::MatrixXd A_;
   Eigen::VectorXd b_, y_, yd_;
 };
