@@ -21,6 +21,8 @@ add_library(itasc
   runtime/controller.cpp
   runtime/startup_batch.cpp
   io/task_file.cpp
+  io/task_file_model.cpp
+  io/task_file_options.cpp
   sim/simulator.cpp
   io/run_log.cpp
   io/task_describe.cpp

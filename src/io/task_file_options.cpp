@@ -1,0 +1,132 @@
+// The options' sections of a task file: solver, consistency, estimator, runtime, simulation
+// (docs/task-file.md).
+#include "task_file_sections.hpp"
+
+namespace itasc::detail {
+
+void parseSolver(const Node& s, SolverOptions& o) {
+  s.allowKeys({"damping_threshold", "max_damping", "rank_tolerance", "residual_tolerance", "velocity_limit_factor",
+               "cholesky_fast_path"});
+  o.damping_threshold = s.nonNegative("damping_threshold", o.damping_threshold);
+  o.max_damping = s.nonNegative("max_damping", o.max_damping);
+  o.rank_tolerance = s.positive("rank_tolerance", o.rank_tolerance);
+  o.residual_tolerance = s.positive("residual_tolerance", o.residual_tolerance);
+  o.velocity_limit_factor = s.positive("velocity_limit_factor", o.velocity_limit_factor);
+  if (o.velocity_limit_factor > 1) s["velocity_limit_factor"].fail("must be in (0, 1]");
+  if (s.has("cholesky_fast_path")) o.cholesky_fast_path = s["cholesky_fast_path"].toBool();
+}
+
+void parseConsistency(const Node& c, ConsistencyOptions& o) {
+  c.allowKeys({"max_iterations", "tolerance", "singular_rcond", "degraded_rcond", "closed_form"});
+  const long it = c.has("max_iterations") ? c["max_iterations"].toInt() : o.max_iterations;
+  if (it < 1 || it > 1000) c["max_iterations"].fail("must be from 1 to 1000");
+  o.max_iterations = static_cast<int>(it);
+  o.tolerance = c.positive("tolerance", o.tolerance);
+  o.singular_rcond = c.positive("singular_rcond", o.singular_rcond);
+  o.degraded_rcond = c.positive("degraded_rcond", o.degraded_rcond);
+  if (c.has("closed_form")) o.closed_form = c["closed_form"].toBool();
+}
+
+void parseEstimator(const Node& e, Task& task) {
+  e.allowKeys({"gate", "fading_period", "second_order", "second_order_threshold", "second_order_recheck", "iterations",
+               "lockout", "observability_window", "observability_check", "observability_threshold", "startup_batch",
+               "startup_batch_per_cycle"});
+  task.estimator.observability_window = e.positive("observability_window", task.estimator.observability_window);
+  task.estimator.observability_threshold = e.positive("observability_threshold", task.estimator.observability_threshold);
+  if (e.has("observability_check")) {
+    const long c = e["observability_check"].toInt();
+    if (c < 1 || c > 1000000) e["observability_check"].fail("must be from 1 to 1000000 updates");
+    task.estimator.observability_check = static_cast<int>(c);
+  }
+  if (e.has("lockout")) {
+    const long l = e["lockout"].toInt();
+    if (l < 1 || l > 100000000) e["lockout"].fail("must be from 1 to 1e8 readings");
+    task.estimator.lockout = static_cast<int>(l);
+  }
+  if (e.has("startup_batch")) {
+    const long b = e["startup_batch"].toInt();
+    if (b < 0 || b > 1000000) e["startup_batch"].fail("must be from 0 (off) to 1000000 cycles");
+    task.estimator.startup_batch = static_cast<int>(b);
+  }
+  if (e.has("startup_batch_per_cycle")) {
+    const long b = e["startup_batch_per_cycle"].toInt();
+    if (b < 2 || b > 1000000) e["startup_batch_per_cycle"].fail("must be from 2 to 1000000 stored cycles");
+    task.estimator.startup_batch_per_cycle = static_cast<int>(b);
+  }
+  if (e.has("startup_batch"))
+    if (const std::string why = startupBatchProblem(task); !why.empty()) e["startup_batch"].fail(why);
+  if (e.has("iterations")) {
+    const long it = e["iterations"].toInt();
+    if (it < 1 || it > 20) e["iterations"].fail("must be from 1 to 20");
+    task.estimator.iterations = static_cast<int>(it);
+  }
+  task.estimator.gate = e.positive("gate", task.estimator.gate);
+  if (e.has("second_order")) {
+    const std::string so = e["second_order"].toString();
+    using SO = EstimatorOptions::SecondOrder;
+    if (so == "auto") task.estimator.second_order = SO::Auto;
+    else if (so == "on") task.estimator.second_order = SO::On;
+    else if (so == "off") task.estimator.second_order = SO::Off;
+    else e["second_order"].fail("expected auto, on or off, got '" + so + "'");
+  }
+  task.estimator.second_order_threshold = e.positive("second_order_threshold", task.estimator.second_order_threshold);
+  if (e.has("second_order_recheck")) {
+    const long r = e["second_order_recheck"].toInt();
+    if (r < 1 || r > 1000000) e["second_order_recheck"].fail("must be from 1 to 1000000 cycles");
+    task.estimator.second_order_recheck = static_cast<int>(r);
+  }
+  task.estimator.fading_period = e.positive("fading_period", task.estimator.fading_period);
+}
+
+void parseRuntime(const Node& r, RuntimeOptions& o) {
+  r.allowKeys({"watchdog_timeout", "limit_joint_positions"});
+  o.watchdog_timeout = r.nonNegative("watchdog_timeout", o.watchdog_timeout);
+  if (r.has("limit_joint_positions")) o.limit_joint_positions = r["limit_joint_positions"].toBool();
+}
+
+void parseSimulation(const Node& s, const Task& task, SimulationOptions& o) {
+  s.allowKeys({"dt", "duration", "seed", "encoder", "measurement_noise", "faults"});
+  if (s.has("faults")) {
+    const Node fl = s["faults"];
+    fl.requireSeq();
+    for (std::size_t i = 0; i < fl.size(); ++i) {
+      const Node f = fl.at(i);
+      f.allowKeys({"type", "measurement", "from", "to", "magnitude"});
+      SensorFault sf;
+      const std::string type = f.required("type").toString();
+      if (type == "dropout") sf.kind = SensorFault::Kind::Dropout;
+      else if (type == "outlier") sf.kind = SensorFault::Kind::Outlier;
+      else if (type == "nan") sf.kind = SensorFault::Kind::NotANumber;
+      else if (type == "inf") sf.kind = SensorFault::Kind::Infinity;
+      else if (type == "stop") sf.kind = SensorFault::Kind::Stop;
+      else f["type"].fail("unknown fault '" + type + "' (dropout, outlier, nan, inf, stop)");
+      const std::string mname = f.required("measurement").toString();
+      for (std::size_t j = 0; j < task.measurements.size(); ++j)
+        if (task.measurements[j].name == mname) sf.measurement = static_cast<int>(j);
+      if (sf.measurement < 0) f["measurement"].fail("unknown measurement '" + mname + "'");
+      sf.from = f.nonNegative("from", 0.0);
+      sf.to = f.getDouble("to", 1e300);
+      if (!(sf.to > sf.from)) f["to"].fail("must be after 'from'");
+      sf.magnitude = f.getDouble("magnitude", sf.magnitude);
+      o.faults.push_back(sf);
+    }
+  }
+  o.dt = s.positive("dt", o.dt);
+  o.duration = s.positive("duration", o.duration);
+  if (const std::string e = simulationStepsError(o.dt, o.duration); !e.empty())
+    s[s.has("duration") ? "duration" : "dt"].fail(e);
+  if (s.has("seed")) {
+    const long seed = s["seed"].toInt();
+    if (seed < 0) s["seed"].fail("must not be negative");
+    o.seed = static_cast<std::uint64_t>(seed);
+  }
+  if (s.has("measurement_noise")) o.measurement_noise = s["measurement_noise"].toBool();
+  if (s.has("encoder")) {
+    const Node e = s["encoder"];
+    e.allowKeys({"resolution", "noise"});
+    o.encoder.resolution = e.nonNegative("resolution", 0.0);
+    o.encoder.noise = e.nonNegative("noise", 0.0);
+  }
+}
+
+}  // namespace itasc::detail
