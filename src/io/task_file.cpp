@@ -53,17 +53,8 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
   if (top.has("estimator")) parseEstimator(top["estimator"], task);
   if (top.has("runtime")) parseRuntime(top["runtime"], task.runtime);
   if (top.has("simulation")) parseSimulation(top["simulation"], task, tf.simulation);
-  if (task.constraints.empty()) top["constraints"].fail("a task needs at least one constraint");
-  if (task.measurements.empty())
-    for (std::size_t i = 0; i < task.uncertainty.size(); ++i)
-      if (task.uncertainty[i].estimated)
-        top["uncertainty"].at(i).fail("'" + task.uncertainty[i].name +
-                                      "' is estimated, but the task has no measurements to estimate it from");
-  try {
-    validateTask(task);
-  } catch (const ConfigError& e) {
-    throw ConfigError(source + ": " + e.what());
-  }
+  // The assembled task's rules (taskProblem, the one place each is written), at their line.
+  if (const auto p = taskProblem(task)) top.find(p->path).fail(p->what);
   return tf;
 }
 

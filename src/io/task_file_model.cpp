@@ -89,18 +89,10 @@ void parseRobot(const Node& r, const std::string& base_dir, Task& task) {
   if (r.has("q0_deg"))  // degrees for revolute joints; prismatic joints stay in metres
     for (int i = 0; i < n; ++i)
       if (task.robot.joints()[static_cast<std::size_t>(i)].type == MotionType::Revolute) task.q0[i] *= kDeg;
-  for (int i = 0; i < n; ++i) {
-    const auto& l = task.robot.joints()[static_cast<std::size_t>(i)].limits;
-    if (l.bounded && (task.q0[i] < l.lower || task.q0[i] > l.upper))
-      q0n.at(static_cast<std::size_t>(i)).fail("joint '" + task.robot.joints()[static_cast<std::size_t>(i)].name +
-                                                "' starts outside its limits [" + Node::fmt(l.lower) + ", " +
-                                                Node::fmt(l.upper) + "]: " + Node::fmt(task.q0[i]));
-  }
   task.joint_weights = Eigen::VectorXd::Ones(n);
   if (r.has("joint_weights")) {
     const auto w = r["joint_weights"].toDoubles(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
-      if (!(w[static_cast<std::size_t>(i)] > 0)) r["joint_weights"].at(static_cast<std::size_t>(i)).fail("must be positive");
       task.joint_weights[i] = w[static_cast<std::size_t>(i)];
     }
   }
@@ -287,16 +279,7 @@ void parseMeasurements(const Node& list, Task& task) {
 }
 
 void parseFading(const Node& fading, Task& task) {
-  for (const auto& [group, v] : fading.entries()) {
-    const double lambda = v.toDouble();
-    if (!(lambda >= 1.0)) v.fail("a fading factor must be >= 1, got " + Node::fmt(lambda));
-    task.fading_groups.emplace_back(group, lambda);
-  }
-  for (const auto& [group, _] : task.fading_groups) {
-    bool used = false;
-    for (const auto& u : task.uncertainty) used = used || u.fading_group == group;
-    if (!used) fading[group].fail("no uncertainty coordinate is in fading group '" + group + "'");
-  }
+  for (const auto& [group, v] : fading.entries()) task.fading_groups.emplace_back(group, v.toDouble());
 }
 
 }  // namespace itasc::detail

@@ -53,8 +53,6 @@ void parseEstimator(const Node& e, Task& task) {
     if (b < 2 || b > 1000000) e["startup_batch_per_cycle"].fail("must be from 2 to 1000000 stored cycles");
     task.estimator.startup_batch_per_cycle = static_cast<int>(b);
   }
-  if (e.has("startup_batch"))
-    if (const std::string why = startupBatchProblem(task); !why.empty()) e["startup_batch"].fail(why);
   if (e.has("iterations")) {
     const long it = e["iterations"].toInt();
     if (it < 1 || it > 20) e["iterations"].fail("must be from 1 to 20");

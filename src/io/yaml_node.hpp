@@ -71,6 +71,32 @@ class Node {
     return Node(YAML::Node(YAML::NodeType::Undefined), join(key), src_, line_);
   }
   Node at(std::size_t i) const { return Node(n_[i], path_ + "[" + std::to_string(i) + "]", src_); }
+  /// The node at a key path below this one ("robot.q0[1]", "features.b"), as far as it exists
+  /// (a key given in degrees, "q0_deg", stands for its plain name): where to report a rule of
+  /// the assembled task (taskProblem).
+  Node find(const std::string& path) const {
+    Node n = *this;
+    std::size_t i = 0;
+    while (i < path.size()) {
+      if (path[i] == '.') ++i;
+      if (path[i] == '[') {
+        const std::size_t close = path.find(']', i);
+        const std::size_t k = std::stoul(path.substr(i + 1, close - i - 1));
+        if (!n.isSeq() || k >= n.size()) return n;
+        n = n.at(k);
+        i = close + 1;
+        continue;
+      }
+      const std::size_t end = path.find_first_of(".[", i);
+      const std::string key = path.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      if (!n.isMap()) return n;
+      if (n.has(key)) n = n[key];
+      else if (n.has(key + "_deg")) n = n[key + "_deg"];
+      else return n;
+      i = end == std::string::npos ? path.size() : end;
+    }
+    return n;
+  }
   Node required(const std::string& key) const {
     if (!has(key)) fail("missing required key '" + key + "'");
     return (*this)[key];

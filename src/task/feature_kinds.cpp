@@ -1,15 +1,17 @@
-// The registry of feature kinds: one line per kind.
+// The registry of feature kinds: the list in feature_kinds.def, one line per kind.
 #include "itasc/task/feature_kind.hpp"
 
 namespace itasc {
 
+#define ITASC_FEATURE_KIND(accessor) const FeatureKind& accessor();
+#include "feature_kinds.def"
+#undef ITASC_FEATURE_KIND
+
 const std::vector<const FeatureKind*>& featureKinds() {
   static const std::vector<const FeatureKind*> kinds = {
-      &laserOnPlaneKind(),
-      &laserOnCylinderKind(),
-      &frameToFrameKind(),
-      &customKind(),
-      &pointToPointKind(),
+#define ITASC_FEATURE_KIND(accessor) &accessor(),
+#include "feature_kinds.def"
+#undef ITASC_FEATURE_KIND
   };
   return kinds;
 }

@@ -1,6 +1,7 @@
 #include "itasc/task/task.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "itasc/error.hpp"
 
@@ -63,59 +64,89 @@ std::string startupBatchProblem(const Task& t) {
   return "";
 }
 
-void validateTask(const Task& t) {
-  auto fail = [&](const std::string& what) { throw ConfigError("task '" + t.name + "': " + what); };
+namespace {
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+std::string at(const char* list, std::size_t i) { return std::string(list) + "[" + std::to_string(i) + "]"; }
+}  // namespace
+
+std::optional<TaskProblem> taskProblem(const Task& t) {
+  using P = std::optional<TaskProblem>;
+  auto problem = [](std::string path, std::string what) { return P(TaskProblem{std::move(path), std::move(what)}); };
   if (t.q0.size() != t.numJoints())
-    fail("q0 has " + std::to_string(t.q0.size()) + " values, the robot has " + std::to_string(t.numJoints()) + " joints");
-  if (!t.q0.allFinite()) fail("q0 is not finite");
+    return problem("robot.q0", "expected " + std::to_string(t.numJoints()) + " values (one per joint of '" +
+                                   t.robot.name() + "'), got " + std::to_string(t.q0.size()));
   for (int i = 0; i < t.numJoints(); ++i) {
     const RobotJoint& j = t.robot.joints()[static_cast<std::size_t>(i)];
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (!std::isfinite(t.q0[i])) return problem(at("robot.q0", k), "not a finite number");
     if (j.limits.bounded && (t.q0[i] < j.limits.lower || t.q0[i] > j.limits.upper))
-      fail("q0 of joint '" + j.name + "' = " + std::to_string(t.q0[i]) + " is outside its limits [" +
-           std::to_string(j.limits.lower) + ", " + std::to_string(j.limits.upper) + "]");
+      return problem(at("robot.q0", k), "joint '" + j.name + "' starts outside its limits [" + num(j.limits.lower) + ", " +
+                                            num(j.limits.upper) + "]: " + num(t.q0[i]));
   }
-  if (t.joint_weights.size() != t.numJoints() || !(t.joint_weights.array() > 0).all() || !t.joint_weights.allFinite())
-    fail("joint weights must be one positive finite number per joint");
-  for (const auto& u : t.uncertainty) {
-    if (!std::isfinite(u.value)) fail("uncertainty coordinate '" + u.name + "' has no finite value");
-    if (u.estimated && !(u.sigma > 0)) fail("estimated uncertainty coordinate '" + u.name + "' needs sigma > 0");
+  if (t.joint_weights.size() != t.numJoints())
+    return problem("robot.joint_weights", "expected " + std::to_string(t.numJoints()) + " values, got " +
+                                              std::to_string(t.joint_weights.size()));
+  for (int i = 0; i < t.numJoints(); ++i)
+    if (!(t.joint_weights[i] > 0) || !std::isfinite(t.joint_weights[i]))
+      return problem(at("robot.joint_weights", static_cast<std::size_t>(i)), "must be positive");
+  for (std::size_t i = 0; i < t.uncertainty.size(); ++i) {
+    const UncertaintyCoordinate& u = t.uncertainty[i];
+    if (!std::isfinite(u.value)) return problem(at("uncertainty", i), "'" + u.name + "' has no finite value");
+    if (u.estimated && !(u.sigma > 0)) return problem(at("uncertainty", i), "an estimated coordinate needs sigma > 0");
+    if (u.estimated && t.measurements.empty())
+      return problem(at("uncertainty", i), "'" + u.name + "' is estimated, but the task has no measurements to estimate it from");
   }
-  if (const std::string why = startupBatchProblem(t); !why.empty()) fail("estimator.startup_batch: " + why);
+  for (const auto& [group, lambda] : t.fading_groups) {
+    if (!(lambda >= 1.0) || !std::isfinite(lambda))
+      return problem("fading." + group, "a fading factor must be >= 1, got " + num(lambda));
+    bool used = false;
+    for (const auto& u : t.uncertainty) used = used || u.fading_group == group;
+    if (!used) return problem("fading." + group, "no uncertainty coordinate is in fading group '" + group + "'");
+  }
+  if (const std::string why = startupBatchProblem(t); !why.empty()) return problem("estimator.startup_batch", why);
   for (const auto& o : t.objects)
-    if (o.chain.numCoordinates() > t.numUncertain()) fail("object '" + o.name + "' uses an unknown uncertainty coordinate");
+    if (o.chain.numCoordinates() > t.numUncertain())
+      return problem("objects." + o.name, "object '" + o.name + "' uses an unknown uncertainty coordinate");
   for (const auto& f : t.features) {
-    if (f.o1 < 0 || f.o1 >= static_cast<int>(t.objects.size()) || f.o2 < 0 ||
-        f.o2 >= static_cast<int>(t.objects.size()))
-      fail("feature '" + f.name + "' names an unknown object");
+    if (f.o1 < 0 || f.o1 >= static_cast<int>(t.objects.size()) || f.o2 < 0 || f.o2 >= static_cast<int>(t.objects.size()))
+      return problem("features." + f.name, "feature '" + f.name + "' names an unknown object");
     int motions = 0;
     for (int k = 0; k < f.chain.size(); ++k) motions += f.chain[k].type != MotionType::Fixed;
     if (motions != 6 || f.chain.numCoordinates() != 6)
-      fail("feature '" + f.name + "' must have exactly six primitive motions with coordinates 0..5");
+      return problem("features." + f.name, "feature '" + f.name + "' must have exactly six primitive motions with coordinates 0..5");
   }
-  for (const auto& c : t.constraints) {
+  if (t.constraints.empty()) return problem("constraints", "a task needs at least one constraint");
+  for (std::size_t i = 0; i < t.constraints.size(); ++i) {
+    const Constraint& c = t.constraints[i];
     if (c.output.kind == Output::Kind::Feature &&
         (c.output.feature < 0 || c.output.feature >= t.numFeatures() || c.output.coordinate < 0 || c.output.coordinate > 5))
-      fail("constraint '" + c.name + "' has an invalid feature output");
+      return problem(at("constraints", i), "constraint '" + c.name + "' has an invalid feature output");
     if (c.output.kind == Output::Kind::Joint && (c.output.joint < 0 || c.output.joint >= t.numJoints()))
-      fail("constraint '" + c.name + "' has an invalid joint output");
-    if (!(c.weight > 0) || !std::isfinite(c.weight)) fail("constraint '" + c.name + "' needs a positive weight");
-    if (!(c.gain >= 0) || !std::isfinite(c.gain)) fail("constraint '" + c.name + "' needs a non-negative gain");
-    if (c.priority < 1) fail("constraint '" + c.name + "' needs priority >= 1");
+      return problem(at("constraints", i), "constraint '" + c.name + "' has an invalid joint output");
+    if (!(c.weight > 0) || !std::isfinite(c.weight)) return problem(at("constraints", i) + ".weight", "must be positive");
+    if (!(c.gain >= 0) || !std::isfinite(c.gain)) return problem(at("constraints", i) + ".gain", "must not be negative");
+    if (c.priority < 1) return problem(at("constraints", i) + ".priority", "must be at least 1");
   }
-  for (const auto& m : t.measurements) {
+  for (std::size_t i = 0; i < t.measurements.size(); ++i) {
+    const Measurement& m = t.measurements[i];
     if (m.feature < 0 || m.feature >= t.numFeatures() || m.coordinate < 0 || m.coordinate > 5)
-      fail("measurement '" + m.name + "' names an invalid feature coordinate");
-    if (!(m.sigma > 0) || !std::isfinite(m.sigma)) fail("measurement '" + m.name + "' needs sigma > 0");
+      return problem(at("measurements", i), "measurement '" + m.name + "' names an invalid feature coordinate");
+    if (!(m.sigma > 0) || !std::isfinite(m.sigma)) return problem(at("measurements", i) + ".sigma", "must be positive");
   }
-  for (const auto& [name, lambda] : t.fading_groups)
-    if (!(lambda >= 1.0) || !std::isfinite(lambda)) fail("fading factor of group '" + name + "' must be >= 1");
-  if (!t.estimatedIndices().empty() && t.measurements.empty())
-    fail("uncertainty coordinates are estimated but the task has no measurements");
   const auto& s = t.solver;
   if (!(s.damping_threshold >= 0) || !(s.max_damping >= 0) || !(s.rank_tolerance > 0) ||
       !(s.velocity_limit_factor > 0 && s.velocity_limit_factor <= 1))
-    fail("solver options out of range");
-  if (t.consistency.max_iterations < 1 || !(t.consistency.tolerance > 0)) fail("consistency options out of range");
+    return problem("solver", "options out of range");
+  if (t.consistency.max_iterations < 1 || !(t.consistency.tolerance > 0)) return problem("consistency", "options out of range");
+  return std::nullopt;
+}
+
+void validateTask(const Task& t) {
+  if (const auto p = taskProblem(t)) throw ConfigError("task '" + t.name + "': " + p->path + ": " + p->what);
 }
 
 }  // namespace itasc

@@ -10,7 +10,7 @@
 //   * its simulated sensor (ray casting on the true surface), if it has one;
 //   * the text `describe` shows.
 // Adding a feature type is one file under src/task/features/ and one line in
-// src/task/feature_kinds.cpp (docs/design.md, "A new feature type": point_to_point).
+// src/task/feature_kinds.def (docs/design.md, "A new feature type": point_to_point).
 //
 // Kinds are stateless singletons: a VirtualKinematicChain points at its kind.
 

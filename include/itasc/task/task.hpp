@@ -4,6 +4,7 @@
 // options of the algorithms that run it. Built from a YAML task file (io/task_file.hpp) or
 // directly through this API; `validateTask` checks a hand-built one.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -105,10 +106,19 @@ struct Task {
 /// ConfigError naming the offending item.
 void validateTask(const Task& task);
 
+/// A rule the task breaks: where, as the task file's key path of the offending item
+/// ("robot.q0[1]", "constraints[2].weight", "fading.plane"), and what. The one place each rule of
+/// the assembled task is written: validateTask throws it, the task file names its line.
+struct TaskProblem {
+  std::string path, what;
+};
+/// The first rule the task breaks, if any.
+std::optional<TaskProblem> taskProblem(const Task& task);
+
 /// What makes the task's start-up batch (estimator.startup_batch > 0) impossible, or "" if
 /// nothing: it estimates static parameters, so every estimated coordinate must be constant and
 /// without fading; and a pass needs at least 2 stored cycles per control cycle to catch up.
-/// Checked by validateTask and, with the line, by the task file.
+/// One of taskProblem's rules (path estimator.startup_batch).
 std::string startupBatchProblem(const Task& task);
 
 }  // namespace itasc
