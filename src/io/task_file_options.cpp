@@ -33,31 +33,14 @@ void parseEstimator(const Node& e, Task& task) {
                "startup_batch_per_cycle"});
   task.estimator.observability_window = e.positive("observability_window", task.estimator.observability_window);
   task.estimator.observability_threshold = e.positive("observability_threshold", task.estimator.observability_threshold);
-  if (e.has("observability_check")) {
-    const long c = e["observability_check"].toInt();
-    if (c < 1 || c > 1000000) e["observability_check"].fail("must be from 1 to 1000000 updates");
-    task.estimator.observability_check = static_cast<int>(c);
-  }
-  if (e.has("lockout")) {
-    const long l = e["lockout"].toInt();
-    if (l < 1 || l > 100000000) e["lockout"].fail("must be from 1 to 1e8 readings");
-    task.estimator.lockout = static_cast<int>(l);
-  }
-  if (e.has("startup_batch")) {
-    const long b = e["startup_batch"].toInt();
-    if (b < 0 || b > 1000000) e["startup_batch"].fail("must be from 0 (off) to 1000000 cycles");
-    task.estimator.startup_batch = static_cast<int>(b);
-  }
-  if (e.has("startup_batch_per_cycle")) {
-    const long b = e["startup_batch_per_cycle"].toInt();
-    if (b < 2 || b > 1000000) e["startup_batch_per_cycle"].fail("must be from 2 to 1000000 stored cycles");
-    task.estimator.startup_batch_per_cycle = static_cast<int>(b);
-  }
-  if (e.has("iterations")) {
-    const long it = e["iterations"].toInt();
-    if (it < 1 || it > 20) e["iterations"].fail("must be from 1 to 20");
-    task.estimator.iterations = static_cast<int>(it);
-  }
+  task.estimator.observability_check = e.intIn("observability_check", task.estimator.observability_check,
+                 1, 1000000, "must be from 1 to 1000000 updates");
+  task.estimator.lockout = e.intIn("lockout", task.estimator.lockout, 1, 100000000, "must be from 1 to 1e8 readings");
+  task.estimator.startup_batch = e.intIn("startup_batch", task.estimator.startup_batch,
+                 0, 1000000, "must be from 0 (off) to 1000000 cycles");
+  task.estimator.startup_batch_per_cycle = e.intIn("startup_batch_per_cycle", task.estimator.startup_batch_per_cycle,
+                 2, 1000000, "must be from 2 to 1000000 stored cycles");
+  task.estimator.iterations = e.intIn("iterations", task.estimator.iterations, 1, 20, "must be from 1 to 20");
   task.estimator.gate = e.positive("gate", task.estimator.gate);
   if (e.has("second_order")) {
     const std::string so = e["second_order"].toString();
@@ -68,11 +51,8 @@ void parseEstimator(const Node& e, Task& task) {
     else e["second_order"].fail("expected auto, on or off, got '" + so + "'");
   }
   task.estimator.second_order_threshold = e.positive("second_order_threshold", task.estimator.second_order_threshold);
-  if (e.has("second_order_recheck")) {
-    const long r = e["second_order_recheck"].toInt();
-    if (r < 1 || r > 1000000) e["second_order_recheck"].fail("must be from 1 to 1000000 cycles");
-    task.estimator.second_order_recheck = static_cast<int>(r);
-  }
+  task.estimator.second_order_recheck = e.intIn("second_order_recheck", task.estimator.second_order_recheck,
+                 1, 1000000, "must be from 1 to 1000000 cycles");
   task.estimator.fading_period = e.positive("fading_period", task.estimator.fading_period);
 }
 

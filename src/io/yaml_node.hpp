@@ -71,6 +71,13 @@ class Node {
     return Node(YAML::Node(YAML::NodeType::Undefined), join(key), src_, line_);
   }
   Node at(std::size_t i) const { return Node(n_[i], path_ + "[" + std::to_string(i) + "]", src_); }
+  /// An integer key in [lo, hi] (`range`: the message where it is not), `def` where absent.
+  int intIn(const std::string& key, int def, long lo, long hi, const std::string& range) const {
+    if (!has(key)) return def;
+    const long v = (*this)[key].toInt();
+    if (v < lo || v > hi) (*this)[key].fail(range);
+    return static_cast<int>(v);
+  }
   /// The node at a key path below this one ("robot.q0[1]", "features.b"), as far as it exists
   /// (a key given in degrees, "q0_deg", stands for its plain name): where to report a rule of
   /// the assembled task (taskProblem).

@@ -12,13 +12,7 @@
 namespace itasc::test {
 namespace {
 
-Eigen::MatrixXd gaussian(int m, int n, std::mt19937& rng) {
-  std::normal_distribution<double> g(0, 1);
-  Eigen::MatrixXd A(m, n);
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
-  return A;
-}
+Eigen::MatrixXd gaussian(int m, int n, std::mt19937& rng) { return gaussianMatrix(m, n, rng); }
 
 struct Reference {
   Eigen::VectorXd qdot;

@@ -37,6 +37,15 @@ inline Eigen::VectorXd randomConfiguration(const Robot& robot, std::mt19937& rng
   return q;
 }
 
+/// An m x n matrix of independent standard normal entries.
+inline Eigen::MatrixXd gaussianMatrix(int m, int n, std::mt19937& rng) {
+  std::normal_distribution<double> g(0, 1);
+  Eigen::MatrixXd A(m, n);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
+  return A;
+}
+
 inline std::string sourceDir() { return ITASC_SOURCE_DIR; }
 
 }  // namespace itasc::test

@@ -12,13 +12,7 @@
 namespace itasc::test {
 namespace {
 
-Eigen::MatrixXd randomMatrix(int m, int n, std::mt19937& rng) {
-  std::normal_distribution<double> g(0, 1);
-  Eigen::MatrixXd A(m, n);
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
-  return A;
-}
+Eigen::MatrixXd randomMatrix(int m, int n, std::mt19937& rng) { return gaussianMatrix(m, n, rng); }
 Eigen::VectorXd randomVector(int m, std::mt19937& rng) { return randomMatrix(m, 1, rng); }
 Eigen::VectorXd unlimited(int n) { return Eigen::VectorXd::Constant(n, 1e300); }
 SolverOptions noDamping() {
