@@ -68,8 +68,17 @@ int Controller::constraintIndex(const std::string& name) const {
 
 bool Controller::resetEstimate(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
   if (!estimation_.active()) return true;
+  // Configuration time: the state as it was, to come back to if the model has no solution.
+  const Eigen::VectorXd old_mean = estimation_.estimator()->mean(), old_chiu = chiu_;
+  const Eigen::MatrixXd old_covariance = estimation_.estimator()->covariance();
+  std::vector<Vector6> old_chif;
+  for (const LoopData& L : loops_.loops()) old_chif.push_back(L.chif);
   estimation_.reset(mean, covariance, chiu_);
-  return loops_.closeFromInitialGuesses(robot_data_, q_now_, chiu_);
+  if (loops_.closeFromInitialGuesses(robot_data_, q_now_, chiu_)) return true;
+  estimation_.reset(old_mean, old_covariance, chiu_);
+  chiu_ = old_chiu;
+  (void)loops_.closeFrom(old_chif, robot_data_, q_now_, chiu_);
+  return false;
 }
 
 CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& z, Eigen::VectorXd& qdot) {

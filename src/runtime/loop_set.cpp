@@ -52,11 +52,18 @@ void LoopSet::closeInitial(const RobotData& robot, const Eigen::VectorXd& q, con
 }
 
 bool LoopSet::closeFromInitialGuesses(const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& chiu) {
+  std::vector<Vector6> initial;
+  for (const VirtualKinematicChain& fe : task_.features) initial.push_back(fe.initial);
+  return closeFrom(initial, robot, q, chiu);
+}
+
+bool LoopSet::closeFrom(const std::vector<Vector6>& chif, const RobotData& robot, const Eigen::VectorXd& q,
+                        const Eigen::VectorXd& chiu) {
   bool closed = true;
   for (int f = 0; f < task_.numFeatures(); ++f) {
     LoopData& L = loops_[static_cast<std::size_t>(f)];
     const VirtualKinematicChain& fe = task_.features[static_cast<std::size_t>(f)];
-    L.chif = fe.initial;
+    L.chif = chif[static_cast<std::size_t>(f)];
     const LoopStatus s = makeConsistent(task_, f, robot, chiu, L, kInitialIterations);
     closed = closed && closedPhysically(fe, s, L.chif);
   }

@@ -234,7 +234,19 @@ TEST(ResetEstimate, FeasibleResetClosesEveryLoopAndInfeasibleOneIsRefused) {
     if (name == "xu_b") bad[k] = laser.x();
     if (name == "yu_b") bad[k] = laser.y();
   }
+  // A refused reset leaves the state as it was: estimate, chi_u, chi_f, and the next cycle runs.
+  const Eigen::VectorXd mean_before = c.estimator()->mean(), chiu_before = c.chiu();
+  const Eigen::MatrixXd cov_before = c.estimator()->covariance();
+  std::vector<Vector6> chif_before;
+  for (int f = 0; f < task.numFeatures(); ++f) chif_before.push_back(c.chif(f));
   EXPECT_FALSE(c.resetEstimate(bad, cov)) << "laser b inside the barrel: no physical solution";
+  EXPECT_EQ(c.estimator()->mean(), mean_before);
+  EXPECT_EQ(c.estimator()->covariance(), cov_before);
+  EXPECT_EQ(c.chiu(), chiu_before);
+  for (int f = 0; f < task.numFeatures(); ++f)
+    EXPECT_TRUE(matrixNear(c.chif(f), chif_before[static_cast<std::size_t>(f)], 1e-12)) << "feature " << f;
+  readings(q);
+  EXPECT_NE(c.step(t, q, z, qdot).health, CycleHealth::Failed) << "the cycle after a refused reset";
   EXPECT_TRUE(c.resetEstimate(mean, cov)) << "and back to a feasible estimate";
 }
 

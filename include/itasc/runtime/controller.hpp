@@ -75,7 +75,9 @@ class Controller {
   /// Restarts the estimator from another prior (configuration time: may allocate); chi_f
   /// is made consistent again from the features' initial guesses. Returns whether every loop
   /// closed physically (converged, each spot in front of its sensor): false for an estimate in
-  /// which the model has no solution at the current q (say, a laser inside the estimated barrel).
+  /// which the model has no solution at the current q (say, a laser inside the estimated barrel):
+  /// then the estimate, chi_u and chi_f are as they were (a start-up batch starts again from
+  /// that estimate). Throws std::invalid_argument for a covariance that is not positive definite.
   bool resetEstimate(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance);
   /// The linearisation of the measurements used by the last update: zhat, H and, when the
   /// second-order terms were due, the Hessians (for tests and diagnostics).

@@ -36,6 +36,9 @@ class LoopSet {
   /// The same for a restart from another estimate: false if some loop does not close physically
   /// (the model has no solution at q, e.g. a laser inside the estimated barrel).
   bool closeFromInitialGuesses(const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& chiu);
+  /// The same from given chi_f, one per loop (a saved state).
+  bool closeFrom(const std::vector<Vector6>& chif, const RobotData& robot, const Eigen::VectorXd& q,
+                 const Eigen::VectorXd& chiu);
 
   /// The consistency step at (q, chi_u); statuses into st (worst loop) and status(f).
   void consistency(const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& chiu, CycleStatus& st);
