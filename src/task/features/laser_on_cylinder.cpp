@@ -1,6 +1,7 @@
 // laser_on_cylinder (paper eq. 4-6): o1 on the axis, x along it;
 //   f1 = o1 Tx(x) Rx(alpha) Tz(R) (the spot on the surface, z along the outward normal),
 //   f2, o2 as for the plane. Task-file key: radius (m, > 0).
+#include <cstdio>
 #include <stdexcept>
 
 #include "itasc/kinematics/pose.hpp"
