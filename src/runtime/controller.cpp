@@ -111,7 +111,7 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
   // Corrector (section V): update chi_u with the measurements, then consistency again.
   // Readings of a feature whose model loop failed are skipped; the others still update.
   if (estimation_.active()) {
-    estimation_.correct(t, robot_data_, q, z, chiu_, st);
+    estimation_.correct(robot_data_, q, z, chiu_, st);
     safety_.noteReadings(t, estimation_.linearization().valid);
     loops_.consistency(robot_data_, q, chiu_, st);
     loops_.jacobians(robot_data_, st);

@@ -65,7 +65,7 @@ bool EstimationStage::linearize(const Eigen::VectorXd& x, bool second_order, Lin
   return true;
 }
 
-void EstimationStage::correct(double /*t*/, const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& z,
+void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& z,
                               Eigen::VectorXd& chiu, CycleStatus& st) {
   if (!estimator_) return;
   const bool failed_before = isFailure(st.worst_loop);

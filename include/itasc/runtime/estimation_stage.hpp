@@ -36,7 +36,7 @@ class EstimationStage final : private MeasurementFunction {
   void predict(double dt, Eigen::VectorXd& chiu);
   /// Measurement update with readings z at (q, chi_u), the loops closed there with M_u current.
   /// chi_u takes the new mean (the loops are left at the last chi_u the model was evaluated at).
-  void correct(double t, const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& z,
+  void correct(const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& z,
                Eigen::VectorXd& chiu, CycleStatus& st);
   /// Configuration time: restarts from another prior; chi_u takes its mean.
   void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance, Eigen::VectorXd& chiu);

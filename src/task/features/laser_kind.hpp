@@ -4,6 +4,7 @@
 // front-face rule and the distance reading. Private to src/task/features/.
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "itasc/task/feature_kind.hpp"
@@ -48,6 +49,19 @@ class LaserKind : public FeatureKind {
     return "the laser's spot lies behind the laser (z = " + std::to_string(c[kDistance]) + " m)";
   }
   int sensedCoordinate() const override { return kDistance; }
+
+ protected:
+  /// The reading along the beam of o2 (its z axis from its origin), given the ray cast's
+  /// distance `cast(p, u)` on the true surface; the spot's surface coordinates are the kind's.
+  template <typename Cast>
+  static bool castBeam(const Pose& X_W_O2, Cast cast, SensedSpot& s) {
+    const Eigen::Vector3d p = X_W_O2.p, u = X_W_O2.R.col(2);
+    const std::optional<double> hit = cast(p, u);
+    if (!hit) return false;
+    s.distance = *hit;
+    s.spot_W = p + *hit * u;
+    return true;
+  }
 };
 
 }  // namespace itasc::detail

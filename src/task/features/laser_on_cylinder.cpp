@@ -26,11 +26,10 @@ class LaserOnCylinder final : public detail::LaserKind {
   }
   std::string describeParameters(const VirtualKinematicChain& f) const override { return ", radius " + number(f.radius); }
   bool sense(const VirtualKinematicChain& f, const Pose& X_W_O1, const Pose& X_W_O2, SensedSpot& s) const override {
-    const Eigen::Vector3d p = X_W_O2.p, u = X_W_O2.R.col(2);
-    const std::optional<double> hit = rayCylinder(p, u, X_W_O1.p, X_W_O1.R.col(0), f.radius);
-    if (!hit) return false;
-    s.distance = *hit;
-    s.spot_W = p + *hit * u;
+    auto cast = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& u) {
+      return rayCylinder(p, u, X_W_O1.p, X_W_O1.R.col(0), f.radius);
+    };
+    if (!castBeam(X_W_O2, cast, s)) return false;
     const Eigen::Vector3d local = X_W_O1.inverse() * s.spot_W;
     s.surface = Eigen::Vector2d(local.x(), std::atan2(-local.y(), local.z()));  // x, alpha: Rx(alpha) (0, 0, R)
     return true;

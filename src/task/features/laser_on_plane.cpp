@@ -13,11 +13,10 @@ class LaserOnPlane final : public detail::LaserKind {
     return makeLaserOnPlane(std::move(n), o1, o2);
   }
   bool sense(const VirtualKinematicChain&, const Pose& X_W_O1, const Pose& X_W_O2, SensedSpot& s) const override {
-    const Eigen::Vector3d p = X_W_O2.p, u = X_W_O2.R.col(2);
-    const std::optional<double> hit = rayPlane(p, u, X_W_O1.p, X_W_O1.R.col(2));
-    if (!hit) return false;
-    s.distance = *hit;
-    s.spot_W = p + *hit * u;
+    auto cast = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& u) {
+      return rayPlane(p, u, X_W_O1.p, X_W_O1.R.col(2));
+    };
+    if (!castBeam(X_W_O2, cast, s)) return false;
     s.surface = (X_W_O1.inverse() * s.spot_W).head<2>();  // x, y on the plane
     return true;
   }
