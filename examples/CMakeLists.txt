@@ -71,5 +71,5 @@ check(faults estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3
 
 itasc_example(fault_unreachable)
 check(fault_unreachable log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
-check(fault_unreachable summary ${CHECKS}/check_summary.py . status_counts.damped>=1 status_counts.velocity_scaled>=1
+check(fault_unreachable summary ${CHECKS}/check_summary.py . status_counts.damped>=1 status_counts.task_scaled>=1
       status_counts.joint_limited>=1 status_counts.loop_failed>=1)

@@ -11,6 +11,7 @@ add_library(itasc
   task/ray_cast.cpp
   task/feature_kinds.cpp
   solver/velocity_solver.cpp
+  solver/velocity_solver_bounds.cpp
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp
   task/measurement_model.cpp

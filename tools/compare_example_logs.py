@@ -39,13 +39,17 @@ def run(tool, task, out, seed):
 def compare(ref, new, tol):
     """Returns (worst relative difference, its column, its row, list of structural problems)."""
     problems = []
-    if ref[0] != new[0]:
-        problems.append(f"columns differ: {sorted(set(ref[0]) ^ set(new[0]))}")
+    # Columns the new build adds (at any place) are left out; a column it lost is a problem.
+    lost = [c for c in ref[0] if c not in new[0]]
+    if lost:
+        problems.append(f"columns lost: {lost}")
         return 0.0, "", 0, problems
+    idx = [new[0].index(c) for c in ref[0]]
+    new = [[row[k] if k < len(row) else "" for k in idx] for row in new]
     if len(ref) != len(new):
         problems.append(f"rows: reference {len(ref) - 1}, new {len(new) - 1}")
     worst, where, at = 0.0, "", 0
-    for i, (a, b) in enumerate(zip(ref[1:], new[1:]), start=1):
+    for i, (a, b) in enumerate(zip(ref[1:], new[1:]), start=1):  # new: in ref's column order
         for name, x, y in zip(ref[0], a, b):
             if x == y:
                 continue

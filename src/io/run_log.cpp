@@ -74,7 +74,7 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
   }
   for (const auto& m : t.measurements) h += ",z_" + m.name;
   for (const auto& u : t.uncertainty) h += ",est_" + u.name + ",sigma_" + u.name + ",true_" + u.name;
-  h += ",nees,health\n";
+  h += ",nees,task_scale,saturated,health\n";
   out_ << h;
   line_.reserve(1 << 14);
 }
@@ -201,6 +201,10 @@ void RunLog::record(const StepRecord& r) {
     put((*r.chiu_true)[i]);
   }
   put(nees);
+  // The velocity solver's smallest task scale (1: every level served in full) and the joints
+  // it held at a bound.
+  put(r.status.solver.scaled ? r.status.solver.scale : 1.0);
+  put(static_cast<double>(r.status.solver.saturated));
   line_.push_back(',');
   line_.push_back(static_cast<char>('0' + static_cast<int>(r.status.health)));
   line_.push_back('\n');
@@ -240,7 +244,7 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
   j["tracking"] = tr;
   j["transient_s"] = opt_.transient;
   j["status_counts"] = {{"ok", health_[0]}, {"degraded", health_[1]}, {"failed", health_[2]},
-                        {"damped", damped_}, {"velocity_scaled", scaled_}, {"level_not_achieved", level_not_achieved_},
+                        {"damped", damped_}, {"task_scaled", scaled_}, {"level_not_achieved", level_not_achieved_},
                         {"loop_degraded", loop_degraded_}, {"loop_failed", loop_failed_},
                         {"invalid_input", invalid_input_}, {"watchdog", watchdog_}, {"joint_limited", joint_limited_}};
   const auto& est = ctl.estimatedIndices();

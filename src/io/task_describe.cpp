@@ -41,7 +41,8 @@ std::string describeTask(const TaskFile& tf) {
     const auto& j = t.robot.joints()[static_cast<std::size_t>(i)];
     o << "  " << j.name << ": q0 = " << fmt("%.6g", t.q0[i]) << ", weight " << fmt("%.6g", t.joint_weights[i]);
     if (j.limits.bounded) o << ", limits [" << fmt("%.6g", j.limits.lower) << ", " << fmt("%.6g", j.limits.upper) << "]";
-    o << ", velocity limit " << fmt("%.6g", j.limits.velocity * t.solver.velocity_limit_factor) << "\n";
+    o << ", velocity limit " << fmt("%.6g", j.limits.velocity * t.solver.velocity_limit_factor) << ", acceleration limit "
+      << fmt("%.6g", t.acceleration_limits.size() ? t.acceleration_limits[i] : Task::kDefaultAcceleration) << "\n";
   }
   std::vector<std::string> unames;
   for (const auto& u : t.uncertainty) unames.push_back(u.name);
@@ -95,7 +96,8 @@ std::string describeTask(const TaskFile& tf) {
     << t.estimator.second_order_recheck << " cycles)\n";
   o << "runtime: watchdog_timeout " << fmt("%.6g", t.runtime.watchdog_timeout) << " s"
     << (t.runtime.watchdog_timeout > 0 ? "" : " (off)") << ", limit_joint_positions "
-    << (t.runtime.limit_joint_positions ? "on" : "off") << "\n";
+    << (t.runtime.limit_joint_positions ? "on" : "off") << " (margin " << fmt("%.6g", t.runtime.joint_limit_margin)
+    << ")\n";
   const auto& sim = tf.simulation;
   o << "simulation: dt " << fmt("%.6g", sim.dt) << " s, duration " << fmt("%.6g", sim.duration) << " s, seed " << sim.seed
     << ", encoder resolution " << fmt("%.6g", sim.encoder.resolution) << ", encoder noise " << fmt("%.6g", sim.encoder.noise)

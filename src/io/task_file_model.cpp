@@ -1,5 +1,6 @@
 // The task model's sections of a task file: robot, uncertainty, fading, objects, features,
 // constraints, measurements (docs/task-file.md).
+#include <cmath>
 #include <filesystem>
 
 #include "itasc/kinematics/urdf_loader.hpp"
@@ -68,7 +69,7 @@ Output parseOutput(const Node& n, const Task& task) {
 }  // namespace
 
 void parseRobot(const Node& r, const std::string& base_dir, Task& task) {
-  r.allowKeys({"urdf", "base", "tip", "q0", "q0_deg", "joint_weights"});
+  r.allowKeys({"urdf", "base", "tip", "q0", "q0_deg", "joint_weights", "acceleration_limits"});
   const Node urdf = r.required("urdf");
   std::filesystem::path p = urdf.toString();
   if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
@@ -94,6 +95,19 @@ void parseRobot(const Node& r, const std::string& base_dir, Task& task) {
     const auto w = r["joint_weights"].toDoubles(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       task.joint_weights[i] = w[static_cast<std::size_t>(i)];
+    }
+  }
+  // One number for every joint, or one per joint.
+  task.acceleration_limits = Eigen::VectorXd::Constant(n, Task::kDefaultAcceleration);
+  if (r.has("acceleration_limits")) {
+    const Node a = r["acceleration_limits"];
+    if (a.isScalar()) {
+      const double v = a.toDouble();
+      if (!(v > 0) || !std::isfinite(v)) a.fail("must be positive and finite");
+      task.acceleration_limits.setConstant(v);
+    } else {
+      const auto v = a.toDoubles(static_cast<std::size_t>(n));
+      task.acceleration_limits = Eigen::Map<const Eigen::VectorXd>(v.data(), n);
     }
   }
 }

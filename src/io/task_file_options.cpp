@@ -57,7 +57,8 @@ void parseEstimator(const Node& e, Task& task) {
 }
 
 void parseRuntime(const Node& r, RuntimeOptions& o) {
-  r.allowKeys({"watchdog_timeout", "limit_joint_positions"});
+  r.allowKeys({"watchdog_timeout", "limit_joint_positions", "joint_limit_margin"});
+  o.joint_limit_margin = r.nonNegative("joint_limit_margin", o.joint_limit_margin);
   o.watchdog_timeout = r.nonNegative("watchdog_timeout", o.watchdog_timeout);
   if (r.has("limit_joint_positions")) o.limit_joint_positions = r["limit_joint_positions"].toBool();
 }

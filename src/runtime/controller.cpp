@@ -52,6 +52,8 @@ Controller::Controller(std::shared_ptr<const Task> task)
     if (u.model == UncertaintyModel::Velocity) chiu_dot_[i] = u.velocity;
   }
   q_now_ = t.q0;
+  qdot_lower_.resize(t.numJoints());
+  qdot_upper_.resize(t.numJoints());
   no_z_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(t.measurements.size()),
                                     std::numeric_limits<double>::quiet_NaN());
   // Initial consistency from the features' initial guesses (configuration time): the cycle
@@ -123,8 +125,9 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
     st.health = CycleHealth::Failed;
   } else {
     rows_.assemble(t, q, loops_.loops(), chiu_dot_);
-    st.solver = solver_.solve(rows_.A(), rows_.b(), rows_.active().data(), qdot);
-    safety_.apply(t, dt, q, qdot, st);
+    safety_.bounds(dt, q, qdot_lower_, qdot_upper_);
+    st.solver = solver_.solve(rows_.A(), rows_.b(), rows_.active().data(), qdot_lower_, qdot_upper_, qdot);
+    safety_.apply(t, qdot, st);
   }
   first_ = false;
   t_prev_ = t;

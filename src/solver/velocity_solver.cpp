@@ -85,6 +85,7 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
     L.Atil.resize(m, n_);
     L.tmp.resize(n_, n_);
     L.bhat.resize(m);
+    L.bsave.resize(m);
     L.r.resize(m);
     // The decomposition's size: the rows' m x m, or the joints' n x n for a level that can
     // hold more rows than joints (the normal form).
@@ -100,11 +101,16 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
     levels_.push_back(std::move(L));
   }
   inv_sqrt_wq_ = joint_weights.cwiseSqrt().cwiseInverse();
+  sqrt_wq_ = joint_weights.cwiseSqrt();
   vmax_ = velocity_limits * options.velocity_limit_factor;
   x_.resize(n_);
   dx_.resize(n_);
   g_.resize(n_);
-  N_.setIdentity(n_, n_);  // stays so with one level
+  N_.setIdentity(n_, n_);  // stays so with one level (the unbounded solve)
+  for (Eigen::VectorXd* v : {&xlo_, &xhi_, &x_prev_, &x1_, &c_, &best_c_, &dw_, &evw_, &tw_}) v->setZero(n_);
+  for (Eigen::MatrixXd* M : {&N_prev_, &NW_, &Gw_, &Uw_}) M->setZero(n_, n_);
+  fix_.assign(static_cast<std::size_t>(n_), 0);
+  best_fix_ = fix_;
 }
 
 template <bool kFull>
@@ -267,6 +273,23 @@ int VelocitySolver::solveLevel(Level& L, int m, int dof, bool first, bool last, 
   return rank;
 }
 
+int VelocitySolver::packLevel(Level& L, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active) {
+  int m = 0;
+  for (std::size_t i = 0; i < L.rows.size(); ++i) {
+    const int row = L.rows[i];
+    if (active && !active[row]) continue;
+    L.Ahat.row(m) = L.sqrt_weight[static_cast<Eigen::Index>(i)] * A.row(row).cwiseProduct(inv_sqrt_wq_.transpose());
+    L.bhat[m] = L.sqrt_weight[static_cast<Eigen::Index>(i)] * b[row];
+    ++m;
+  }
+  return m;
+}
+
+int VelocitySolver::runLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep) {
+  return m == static_cast<int>(L.rows.size()) ? solveLevel<true>(L, m, dof, first, last, rep)
+                                              : solveLevel<false>(L, m, dof, first, last, rep);
+}
+
 SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& qdot) {
   return solve(A, b, nullptr, qdot);
 }
@@ -282,7 +305,8 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
     return rep;
   }
   x_.setZero();
-  if (levels_.size() > 1) N_.setIdentity();  // read by the levels after the first only
+  if (levels_.size() > 1 || n_modified_) N_.setIdentity();  // read by the levels after the first only
+  n_modified_ = false;
   int dof = n_;  // dimension of the remaining null space
   bool first = true;  // no level has acted yet: x = 0, N = I
 
@@ -290,19 +314,10 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
   // blocked GEMM/GEMV kernels cost more in set-up than the arithmetic.
   for (std::size_t k = 0; k < levels_.size(); ++k) {
     Level& L = levels_[k];
-    // The level's active rows, packed at the top of its workspaces.
-    int m = 0;
-    for (std::size_t i = 0; i < L.rows.size(); ++i) {
-      const int row = L.rows[i];
-      if (active && !active[row]) continue;
-      L.Ahat.row(m) = L.sqrt_weight[static_cast<Eigen::Index>(i)] * A.row(row).cwiseProduct(inv_sqrt_wq_.transpose());
-      L.bhat[m] = L.sqrt_weight[static_cast<Eigen::Index>(i)] * b[row];
-      ++m;
-    }
+    const int m = packLevel(L, A, b, active);
     if (m == 0) continue;  // a level without active rows costs nothing
     const bool last = k + 1 == levels_.size();
-    const int rank = m == static_cast<int>(L.rows.size()) ? solveLevel<true>(L, m, dof, first, last, rep)
-                                                         : solveLevel<false>(L, m, dof, first, last, rep);
+    const int rank = runLevel(L, m, dof, first, last, rep);
     first = false;
     if (!last) dof -= rank;
   }

@@ -93,6 +93,15 @@ std::optional<TaskProblem> taskProblem(const Task& t) {
   for (int i = 0; i < t.numJoints(); ++i)
     if (!(t.joint_weights[i] > 0) || !std::isfinite(t.joint_weights[i]))
       return problem(at("robot.joint_weights", static_cast<std::size_t>(i)), "must be positive");
+  // Empty: the default for every joint (a task built in code).
+  if (t.acceleration_limits.size() != 0 && t.acceleration_limits.size() != t.numJoints())
+    return problem("robot.acceleration_limits", "expected one number or " + std::to_string(t.numJoints()) +
+                                                    " values, got " + std::to_string(t.acceleration_limits.size()));
+  for (int i = 0; i < t.acceleration_limits.size(); ++i)
+    if (!(t.acceleration_limits[i] > 0) || !std::isfinite(t.acceleration_limits[i]))
+      return problem(at("robot.acceleration_limits", static_cast<std::size_t>(i)), "must be positive and finite");
+  if (!(t.runtime.joint_limit_margin >= 0) || !std::isfinite(t.runtime.joint_limit_margin))
+    return problem("runtime.joint_limit_margin", "must be >= 0 and finite");
   for (std::size_t i = 0; i < t.uncertainty.size(); ++i) {
     const UncertaintyCoordinate& u = t.uncertainty[i];
     if (!std::isfinite(u.value)) return problem(at("uncertainty", i), "'" + u.name + "' has no finite value");

@@ -7,7 +7,9 @@
 //     -> [correct: EstimationStage (the estimator evaluates the MeasurementModel through the
 //         loops) -> close again]
 //     -> rows: TaskRows (A = C_f M_q, b = ydot_d + K_p (y_d - yhat) + B chiudot, eq. 21-23)
-//     -> solve: VelocitySolver (eq. 24) -> SafetyFilter (limits, watchdog, health) -> qdot_d
+//     -> solve: VelocitySolver (eq. 24) under the SafetyFilter's joint bounds (position limits
+//        with braking, velocity limits: hard, above every level) -> SafetyFilter (watchdog,
+//        health) -> qdot_d
 //
 // The task is shared by the stages, never copied after construction. Construction allocates
 // every workspace; step() does not allocate and does not throw.
@@ -96,7 +98,7 @@ class Controller {
   EstimationStage estimation_;
   VelocitySolver solver_;
   SafetyFilter safety_;
-  Eigen::VectorXd chiu_, chiu_dot_, q_now_, no_z_;
+  Eigen::VectorXd chiu_, chiu_dot_, q_now_, no_z_, qdot_lower_, qdot_upper_;
   double t_prev_ = 0.0;
   bool first_ = true;
 };

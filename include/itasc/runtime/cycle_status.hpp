@@ -20,7 +20,7 @@ struct CycleStatus {
   bool invalid_input = false;          ///< q not finite or of the wrong size: qdot held at zero
   bool behind_sensor = false;          ///< a feature's model spot lies behind its sensor (spotBehindSensor)
   bool watchdog = false;               ///< a measurement stopped arriving: the command is zero
-  bool joint_limited = false;          ///< a joint velocity was clipped at a position limit
+  bool joint_limited = false;          ///< a joint held at a bound (position braking or velocity limit)
   EstimatorReport estimator;           ///< meaningful when the task estimates chi_u
 
   /// Keeps the worse of worst_loop and s (severity: Converged < NearSingular < NotConverged <

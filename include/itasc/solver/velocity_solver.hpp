@@ -32,8 +32,36 @@
 // and full rank, and the level is solved by Cholesky instead of the eigen-decomposition: the
 // same x and N to rounding (SolverOptions::cholesky_fast_path, on by default).
 //
-// Joint-velocity limits: if any |qdot_i| exceeds its limit, all of qdot is scaled by one
-// factor s < 1 (the direction is kept).
+// Joint-velocity limits (the unbounded solve): if any |qdot_i| exceeds its limit, all of qdot
+// is scaled by one factor s < 1 (the direction is kept).
+//
+// Bounds (the bounded solve, velocity_solver_bounds.cpp): hard limits lower <= qdot <= upper
+// per joint (with the velocity limits folded in), above every level, by Saturation in the Null
+// Space (Flacco, De Luca & Khatib, "Control of redundant robots under hard joint constraints:
+// saturation in the null space", IEEE T-RO 31(3), 2015, Algorithm 1), in the scaled
+// coordinates x = W_q^1/2 qdot. Per level k, from the result x_{k-1} of the levels above and
+// their null-space projector N_{k-1}:
+//   * saturated joints W (empty at first) are set to their bound c_W by a motion in the null
+//     space of the levels above, x~ = x_{k-1} + N_{k-1}(:,W) N_{k-1}(W,W)^+ (c_W - x_{k-1,W}),
+//     and removed from the level's freedom, Nbar = N_{k-1} - N_{k-1}(:,W) N_{k-1}(W,W)^+ N_{k-1}(W,:)
+//     (the projector onto null(levels above) with x_W = 0);
+//   * the level is solved as above with N = Nbar, on the scaled target s b^_k: x(s) = a + s beta;
+//   * if x(1) leaves the bounds, the task scale s* = the largest s in [0, 1] with x(s) inside
+//     the bounds is recorded, the most critical joint (the one that limits s*) joins W at the
+//     bound it crosses, and the level is solved again; this stops when x(1) fits (s = 1), or
+//     when a further saturation would cost the level rank, where the best (W, s*) found is taken.
+//     Where no s fits (below the first level, a zero target undoes what the levels above did,
+//     and that can leave the bounds), the level stands still: x_k = x_{k-1}, reported at scale 0.
+// The box must hold qdot = 0 (lower <= 0 <= upper: standing still is allowed, as SNS assumes;
+// the Controller's bounds always do); the result then lies in the box. Otherwise, or where a
+// saturation is not reachable in the null space, qdot is clipped into the box afterwards and
+// SolveReport::clipped says so.
+// A level's saturated joints stay at their bounds for the levels below (their null space is
+// Nbar minus the level's row space). Priorities are kept: a lower level moves in the null
+// space of the higher ones, and a level that cannot be served within the bounds is scaled
+// (SolveReport::scale, scaled_level), not traded against the levels below. Where no bound is
+// reached, the result is that of the unbounded solve, bit for bit. At most n + 1 passes per
+// level, each one or two level solves; nothing allocates.
 
 #include <cstdint>
 #include <vector>
@@ -55,8 +83,13 @@ struct SolveReport {
   SolverStatus status = SolverStatus::Ok;
   bool damped = false;          ///< damping active on some level
   bool level_not_achieved = false;
-  bool scaled = false;          ///< joint-velocity limit scaling applied
-  double scale = 1.0;           ///< the common factor applied to qdot
+  bool scaled = false;          ///< joint-velocity limit scaling (bounded solve: a task scaled below 1)
+  double scale = 1.0;           ///< the common factor applied to qdot (bounded solve: smallest task scale)
+  int scaled_level = 0;         ///< bounded solve: priority of the first level scaled below 1 (0: none)
+  int saturated = 0;            ///< bounded solve: joints held at a bound
+  /// bounded solve: some bound could not be met by saturation (rank-deficient null space) and
+  /// qdot was clipped into the bounds after the solve: priorities may be broken in this cycle.
+  bool clipped = false;
   double sigma_min = 0.0;       ///< smallest sigma_min over the levels (see sigma_min_bounded)
   /// True if some level took the well-conditioned fast path: its sigma_min is known only to
   /// exceed damping_threshold, and counts as damping_threshold in sigma_min.
@@ -79,6 +112,11 @@ class VelocitySolver {
   /// are those of its active rows), as if the problem were built without it.
   [[nodiscard]] SolveReport solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
                                   Eigen::VectorXd& qdot);
+  /// The bounded solve (see the header comment): lower[i] <= qdot[i] <= upper[i] (rad/s or m/s;
+  /// +-inf for none), intersected with +-velocity limit; the bounds must overlap (lower <= upper
+  /// after that), else Failed with qdot zero. `active` as above (nullptr: every row).
+  [[nodiscard]] SolveReport solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                                  const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, Eigen::VectorXd& qdot);
 
   /// The projector onto the null space of the levels above the last one (scaled coordinates
   /// x = W_q^1/2 qdot), as left by the last solve. For tests and diagnostics.
@@ -96,7 +134,7 @@ class VelocitySolver {
     // The active rows are packed at the top: Ahat, Atil (m x n), bhat, r (m). G, U, work, ev:
     // the decomposition, d x d with d = min(m, n) (rows form, or the normal form when m > n).
     Eigen::MatrixXd Ahat, Atil, G, UtA, tmp;
-    Eigen::VectorXd bhat, r, coef, Utr, ev;
+    Eigen::VectorXd bhat, r, coef, Utr, ev, bsave;
     Eigen::MatrixXd U;  // eigenvectors of G (symmetricEigen: no allocation); the next solve's warm start
     Eigen::MatrixXd work;
     Eigen::MatrixXd C;  // Cholesky factor of G (fast path)
@@ -114,10 +152,30 @@ class VelocitySolver {
   /// x_, N_ (unless last), L.r and the report updated. Returns the level's rank.
   /// `formed`: G = A~ A~^T is already in L.G (m <= n).
   int solveByEigen(Level& L, int m, int dof, SolveReport& rep, bool last, bool formed);
+  /// Packs the level's active rows of (A, b) at the top of its workspaces; returns their number.
+  int packLevel(Level& L, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active);
+  /// solveLevel<kFull> for m active rows of L.
+  int runLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep);
+  /// The bounded solve's level (SNS); returns the freedom it takes: its rank plus the rank of
+  /// its saturations.
+  int solveLevelBounded(Level& L, int m, int dof, bool first, bool last, SolveReport& rep);
+  /// x_ = x~, N_ = Nbar for the saturated set fix_/c_ (first nfix_) from x_prev_, N_prev_;
+  /// returns the rank of N_prev_(W, W).
+  int saturate();
+  /// True if x lies within [xlo_, xhi_] (to rounding).
+  bool withinBounds(const Eigen::VectorXd& x) const;
 
   std::vector<Level> levels_;
   Eigen::VectorXd inv_sqrt_wq_, vmax_, x_, dx_, g_;
   Eigen::MatrixXd N_;
+  // The bounded solve: bounds in x, the state before the level, x(1), x(0), the saturated set
+  // W of the level (joints fix_, bound values c_) and the best one found, and the small
+  // decomposition of N(W, W).
+  Eigen::VectorXd sqrt_wq_, xlo_, xhi_, x_prev_, x1_, c_, best_c_, dw_, evw_, tw_;
+  Eigen::MatrixXd N_prev_, NW_, Gw_, Uw_;
+  std::vector<int> fix_, best_fix_;
+  int nfix_ = 0;
+  bool n_modified_ = false;  // N_ differs from I after a one-level bounded solve (a saturation)
   SolverOptions opt_;
   int n_ = 0, rows_ = 0;
 };

@@ -61,9 +61,11 @@ struct RuntimeOptions {
   /// Watchdog: when a measurement has had no usable reading for this long (s), the command
   /// is zeroed (the robot holds) until readings return. 0 disables it.
   double watchdog_timeout = 0.5;
-  /// Joint-position limiter: a joint's velocity is clipped so that q + qdot dt stays within
-  /// its limits (dt: the last cycle time).
+  /// Joint-position limits as bounds on qdot in the velocity solver (SafetyFilter::bounds):
+  /// each bounded joint brakes at its acceleration limit so that it stops `joint_limit_margin`
+  /// inside its URDF limits.
   bool limit_joint_positions = true;
+  double joint_limit_margin = 0.01;  ///< rad (revolute) or m (prismatic), >= 0
 };
 
 struct Task {
@@ -71,6 +73,10 @@ struct Task {
   Robot robot;
   Eigen::VectorXd q0;
   Eigen::VectorXd joint_weights;  ///< W_q (diagonal, > 0), default ones
+  /// Per joint, rad/s^2 or m/s^2 (> 0): the deceleration the position-limit bounds brake with
+  /// (URDF gives none; the task file's robot.acceleration_limits, default kDefaultAcceleration).
+  Eigen::VectorXd acceleration_limits;
+  static constexpr double kDefaultAcceleration = 10.0;
   std::vector<UncertaintyCoordinate> uncertainty;
   std::vector<ObjectFrame> objects;
   std::vector<VirtualKinematicChain> features;

@@ -1,0 +1,97 @@
+// BM_itasc_SolveBounded/{0,1}: the bounded velocity solve (SNS, velocity_solver.hpp) on the
+// 7-DOF arm: 4 constraints, the flange's linear velocity (3 rows, priority 1) and one angular
+// velocity component (priority 2), under 14 joint bounds (lower and upper per joint); /0 the
+// bounds are never reached, /1 they are reached in most problems (a +-0.4 rad/s box against
+// 0.5 m/s targets). BM_itasc_SolveUnbounded: the same problems by the unbounded solve.
+#include <random>
+
+#include "bench_util.hpp"
+#include "itasc/kinematics/urdf_loader.hpp"
+#include "itasc/solver/velocity_solver.hpp"
+
+namespace itasc::bench {
+namespace {
+
+constexpr int kProblems = 256;
+
+struct BoundedProblems {
+  std::vector<Eigen::MatrixXd> A;
+  std::vector<Eigen::VectorXd> b;
+  Eigen::VectorXd tight, wide;
+};
+
+const BoundedProblems& problems() {
+  static const BoundedProblems p = [] {
+    BoundedProblems out;
+    const Robot robot = loadUrdf(std::string(ITASC_SOURCE_DIR) + "/models/iiwa7.urdf", "", "");
+    RobotData data(robot);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> g(0.0, 1.0);
+    const auto qs = seededConfigurations(robot.numJoints(), kProblems, 7);
+    Matrix6X J(6, robot.numJoints());
+    for (const Eigen::VectorXd& q : qs) {
+      forwardKinematics(robot, q, data);
+      frameJacobian(robot, data, robot.tipIndex(), linkPose(data, robot.tipIndex()).p, J);
+      Eigen::MatrixXd A(4, robot.numJoints());
+      A.topRows(3) = J.topRows(3);
+      A.row(3) = J.row(5);
+      Eigen::VectorXd b(4);
+      for (int i = 0; i < 4; ++i) b[i] = 0.5 * g(rng);
+      out.A.push_back(A);
+      out.b.push_back(b);
+    }
+    out.tight = Eigen::VectorXd::Constant(robot.numJoints(), 0.4);
+    out.wide = Eigen::VectorXd::Constant(robot.numJoints(), 1e3);
+    return out;
+  }();
+  return p;
+}
+
+VelocitySolver solver() {
+  const int n = static_cast<int>(problems().tight.size());
+  return VelocitySolver({1, 1, 1, 2}, {1, 1, 1, 1}, Eigen::VectorXd::Ones(n), Eigen::VectorXd::Constant(n, 1e300),
+                        SolverOptions{});
+}
+
+void BM_itasc_SolveBounded(benchmark::State& state) {
+  const BoundedProblems& p = problems();
+  VelocitySolver s = solver();
+  const Eigen::VectorXd& box = state.range(0) ? p.tight : p.wide;
+  const Eigen::VectorXd lower = -box;
+  Eigen::VectorXd qdot(box.size());
+  std::size_t i = 0;
+  double sum = 0;
+  long saturating = 0, scaled = 0, solves = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % kProblems;
+    const SolveReport r = s.solve(p.A[k], p.b[k], nullptr, lower, box, qdot);
+    saturating += r.saturated > 0;
+    scaled += r.scaled;
+    ++solves;
+    sum += qdot[0];
+    benchmark::ClobberMemory();
+  }
+  state.counters["saturating"] = static_cast<double>(saturating) / static_cast<double>(solves);
+  state.counters["scaled"] = static_cast<double>(scaled) / static_cast<double>(solves);
+  sink("BM_itasc_SolveBounded", sum);
+}
+BENCHMARK(BM_itasc_SolveBounded)->Arg(0)->Arg(1);
+
+void BM_itasc_SolveUnbounded(benchmark::State& state) {
+  const BoundedProblems& p = problems();
+  VelocitySolver s = solver();
+  Eigen::VectorXd qdot(p.tight.size());
+  std::size_t i = 0;
+  double sum = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % kProblems;
+    (void)s.solve(p.A[k], p.b[k], qdot);
+    sum += qdot[0];
+    benchmark::ClobberMemory();
+  }
+  sink("BM_itasc_SolveUnbounded", sum);
+}
+BENCHMARK(BM_itasc_SolveUnbounded);
+
+}  // namespace
+}  // namespace itasc::bench

@@ -1,0 +1,239 @@
+// The bounded solve: hard joint-velocity bounds by Saturation in the Null Space (SNS; see
+// velocity_solver.hpp for the algorithm and its reference). Everything here is in the scaled
+// coordinates x = W_q^1/2 qdot, where a joint's box [lower, upper] stays a box.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "itasc/solver/symmetric_eigen.hpp"
+#include "itasc/solver/velocity_solver.hpp"
+
+namespace itasc {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Rounding allowance of a bound check (x in rad/s after scaling by W_q^1/2).
+double slack(double bound) { return 1e-10 * std::max(1.0, std::abs(bound)); }
+}  // namespace
+
+bool VelocitySolver::withinBounds(const Eigen::VectorXd& x) const {
+  for (int i = 0; i < n_; ++i)
+    if (x[i] > xhi_[i] + slack(xhi_[i]) || x[i] < xlo_[i] - slack(xlo_[i])) return false;
+  return true;
+}
+
+int VelocitySolver::saturate() {
+  x_ = x_prev_;
+  N_ = N_prev_;
+  n_modified_ = true;
+  const int w = nfix_;
+  if (w == 0) return 0;
+  // NW = N(:, W), G = N(W, W) = NW(W, :) (N is a symmetric projector: M = N(W, :) has
+  // M M^T = N(W, W) and M^+ = N(:, W) N(W, W)^+).
+  auto NW = NW_.leftCols(w);
+  auto G = Gw_.topLeftCorner(w, w);
+  auto U = Uw_.topLeftCorner(w, w);
+  auto ev = evw_.head(w);
+  auto d = dw_.head(w);
+  auto t = tw_.head(w);
+  for (int c = 0; c < w; ++c) {
+    const int j = fix_[static_cast<std::size_t>(c)];
+    NW.col(c) = N_prev_.col(j);
+    d[c] = c_[c] - x_prev_[j];
+  }
+  for (int r = 0; r < w; ++r)
+    for (int c = 0; c < w; ++c) G(r, c) = NW(fix_[static_cast<std::size_t>(r)], c);
+  (void)symmetricEigen(G, ev, U);
+  // G^+ over the eigenvalues above rounding (a joint the levels above leave no freedom to has
+  // N(j, j) = 0: it cannot be set, and its direction is dropped).
+  const double zero = 1e-10 * std::max(1.0, ev[w - 1]);
+  t.noalias() = U.transpose().lazyProduct(d);
+  int rank = 0;
+  for (int i = 0; i < w; ++i) {
+    if (ev[i] > zero) {
+      ++rank;
+      t[i] /= ev[i];
+    } else {
+      t[i] = 0.0;
+    }
+  }
+  // x~ = x + NW U diag(1/ev) U^T d; Nbar = N - (NW U diag(ev^-1/2)) (...)^T.
+  d.noalias() = U.lazyProduct(t);
+  x_.noalias() += NW.lazyProduct(d);
+  // NW <- NW U diag(ev^-1/2), column by column (U is w x w; the product goes through G as
+  // scratch: G is free after the decomposition).
+  auto K = NW;  // n x w view, overwritten in place row by row
+  for (int r = 0; r < n_; ++r) {
+    t = K.row(r).transpose();
+    for (int i = 0; i < w; ++i) {
+      double s = 0.0;
+      for (int c = 0; c < w; ++c) s += t[c] * U(c, i);
+      K(r, i) = ev[i] > zero ? s / std::sqrt(ev[i]) : 0.0;
+    }
+  }
+  N_.noalias() -= K.lazyProduct(K.transpose());
+  return rank;
+}
+
+int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool last, SolveReport& rep) {
+  // The state before the level. N is saved lazily: the last level's solve leaves it as it is.
+  x_prev_ = x_;
+  if (!last) N_prev_ = N_;
+  nfix_ = 0;
+  int best_nfix = -1, rank0 = -1;
+  double best_s = -1.0;
+  for (int pass = 0; pass <= n_; ++pass) {
+    // x(1): the level at full target with the saturated set W of this pass.
+    SolveReport trial;
+    trial.sigma_min = 1e300;
+    const int rank_w = pass == 0 ? 0 : saturate();  // pass 0: x_ and N_ are the state before
+    const int rank = runLevel(L, m, dof - rank_w, first && nfix_ == 0, last, trial);
+
+    if (rank0 < 0) rank0 = rank;
+    if (rank < rank0) break;  // this saturation costs the level rank: take the best found
+    if (withinBounds(x_)) {   // fits: the level is served in full
+      rep.damped |= trial.damped;
+      rep.sigma_min = std::min(rep.sigma_min, trial.sigma_min);
+      rep.sigma_min_bounded |= trial.sigma_min_bounded;
+      if (trial.level_not_achieved) {
+        rep.level_not_achieved = true;
+        if (rep.worst_level == 0) rep.worst_level = L.priority;
+      }
+      rep.saturated += nfix_;
+      return rank_w + rank;
+    }
+    if (pass == 0 && last) N_prev_ = N_;  // unchanged by the last level's solve
+    // x(0) = a, the same level with a zero target: beta = x(1) - a.
+    x1_ = x_;
+    L.bsave.head(m) = L.bhat.head(m);
+    L.bhat.head(m).setZero();
+    (void)saturate();
+    SolveReport scratch;
+    (void)runLevel(L, m, dof - rank_w, false, true, scratch);
+    L.bhat.head(m) = L.bsave.head(m);
+    // The largest s in [0, 1] with a + s beta in the bounds over the joints that are free,
+    // and the joint that limits it (critical), with the bound it crosses.
+    double s_lo = 0.0, s_hi = 1.0, crit_s = kInf, crit_c = 0.0;
+    int crit = -1;
+    for (int i = 0; i < n_; ++i) {
+      if (std::find(fix_.begin(), fix_.begin() + nfix_, i) != fix_.begin() + nfix_) continue;
+      // Exact bounds; a joint on its bound to rounding (one the levels above saturated) reads
+      // as on it, not beyond.
+      const double a = x_[i], beta = x1_[i] - a, lo = xlo_[i], hi = xhi_[i];
+      const bool below_hi = a <= hi + slack(hi), above_lo = a >= lo - slack(lo);
+      double up = kInf, dn = -kInf, cross = 0.0;  // feasible s: [dn, up]
+      if (std::abs(beta) <= 1e-12 * std::max(1.0, std::abs(a))) {
+        if (!below_hi) up = -kInf, cross = hi;
+        else if (!above_lo) up = -kInf, cross = lo;
+      } else if (beta > 0) {
+        up = (hi - a) / beta, dn = (lo - a) / beta, cross = hi;
+        if (below_hi) up = std::max(up, 0.0);
+        if (above_lo) dn = std::min(dn, 0.0);
+      } else {
+        up = (lo - a) / beta, dn = (hi - a) / beta, cross = lo;
+        if (above_lo) up = std::max(up, 0.0);
+        if (below_hi) dn = std::min(dn, 0.0);
+      }
+      s_hi = std::min(s_hi, up);
+      s_lo = std::max(s_lo, dn);
+      if (up < 1.0 && up < crit_s) crit_s = up, crit = i, crit_c = cross;
+    }
+    if (s_lo <= s_hi && s_hi > best_s) {
+      best_s = s_hi;
+      best_nfix = nfix_;
+      std::copy(fix_.begin(), fix_.begin() + nfix_, best_fix_.begin());
+      best_c_.head(nfix_) = c_.head(nfix_);
+    }
+    if (crit < 0) break;  // violated only through W (rounding): nothing left to saturate
+    fix_[static_cast<std::size_t>(nfix_)] = crit;
+    c_[nfix_] = crit_c;
+    ++nfix_;
+  }
+  // The best saturated set and scale found (s < 1). If no scale fits (a level below the first
+  // whose zero target would undo, against the bounds, what the levels above did), the level
+  // stands still: x stays x_{k-1} (inside the bounds), it is reported at scale 0, and the
+  // levels below keep to its null space all the same.
+  const bool feasible = best_nfix >= 0;
+  const double s = feasible ? std::max(best_s, 0.0) : 0.0;
+  nfix_ = feasible ? best_nfix : 0;
+  if (feasible) {
+    std::copy(best_fix_.begin(), best_fix_.begin() + nfix_, fix_.begin());
+    c_.head(nfix_) = best_c_.head(nfix_);
+  }
+  const int rank_w = saturate();
+  if (feasible) {
+    L.bhat.head(m) *= s;
+  } else {
+    L.bhat.head(m).noalias() = L.Ahat.topRows(m).lazyProduct(x_prev_);  // a zero residual: no step
+  }
+  SolveReport fin;
+  fin.sigma_min = 1e300;
+  const int rank = runLevel(L, m, dof - rank_w, first && nfix_ == 0, last, fin);
+  rep.damped |= fin.damped;
+  rep.sigma_min = std::min(rep.sigma_min, fin.sigma_min);
+  rep.sigma_min_bounded |= fin.sigma_min_bounded;
+  if (s < 1.0) {
+    rep.scaled = true;
+    rep.scale = std::min(rep.scale, s);
+    if (rep.scaled_level == 0) rep.scaled_level = L.priority;
+  }
+  if (s < 1.0 || fin.level_not_achieved) {
+    rep.level_not_achieved = true;
+    if (rep.worst_level == 0) rep.worst_level = L.priority;
+  }
+  rep.saturated += nfix_;
+  return rank_w + rank;
+}
+
+SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                                  const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, Eigen::VectorXd& qdot) {
+  SolveReport rep;
+  rep.sigma_min = 1e300;
+  bool ok = A.rows() == rows_ && A.cols() == n_ && b.size() == rows_ && qdot.size() == n_ && lower.size() == n_ &&
+            upper.size() == n_ && A.allFinite() && b.allFinite();
+  for (int i = 0; ok && i < n_; ++i) {
+    const double lo = std::max(lower[i], -vmax_[i]), hi = std::min(upper[i], vmax_[i]);
+    ok = lo <= hi;  // false for NaN too
+    xlo_[i] = lo * sqrt_wq_[i];
+    xhi_[i] = hi * sqrt_wq_[i];
+  }
+  if (!ok) {
+    if (qdot.size() == n_) qdot.setZero();
+    rep.status = SolverStatus::Failed;
+    return rep;
+  }
+  x_.setZero();
+  if (levels_.size() > 1 || n_modified_) N_.setIdentity();  // one level: N_ stays I unless saturated
+  n_modified_ = false;
+  int dof = n_;
+  bool first = true;
+  for (std::size_t k = 0; k < levels_.size(); ++k) {
+    Level& L = levels_[k];
+    const int m = packLevel(L, A, b, active);
+    if (m == 0) continue;
+    const bool last = k + 1 == levels_.size();
+    const int taken = solveLevelBounded(L, m, dof, first, last, rep);
+    first = false;
+    if (!last) dof -= taken;
+  }
+  // Rounding, or a saturation the null space could not carry: clip, and say so if it mattered
+  // (without a saturation or a scale, every level passed withinBounds: x is in the box to
+  // rounding, and is left as the unbounded solve computed it).
+  for (int i = 0; (rep.saturated > 0 || rep.scaled) && i < n_; ++i) {
+    const double c = std::clamp(x_[i], xlo_[i], xhi_[i]);
+    if (std::abs(c - x_[i]) > slack(c)) rep.clipped = true;
+    x_[i] = c;
+  }
+  qdot = inv_sqrt_wq_.cwiseProduct(x_);
+  if (!qdot.allFinite()) {
+    qdot.setZero();
+    rep.status = SolverStatus::Failed;
+    return rep;
+  }
+  if (rep.sigma_min == 1e300) rep.sigma_min = 0.0;
+  rep.status = (rep.damped || rep.scaled || rep.level_not_achieved || rep.clipped) ? SolverStatus::Degraded
+                                                                                   : SolverStatus::Ok;
+  return rep;
+}
+
+}  // namespace itasc

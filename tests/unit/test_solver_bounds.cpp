@@ -1,0 +1,286 @@
+// The bounded velocity solve (SNS, velocity_solver_bounds.cpp) against independent references:
+// the unbounded solve where no bound is reached (bit for bit), a closed-form task scaling, the
+// strictly prioritised optimum under the bounds by enumeration of the active sets
+// (lexicographic_reference.hpp), and the largest feasible task scale by bisection.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "alloc_counter.hpp"
+#include "itasc/solver/velocity_solver.hpp"
+#include "lexicographic_reference.hpp"
+#include "test_util.hpp"
+
+namespace itasc::test {
+namespace {
+
+// A random prioritised problem: n joints, up to 3 levels of 1..3 rows, unit weights (so
+// x = qdot and A^ = A), and a box [lo, hi] that holds 0 (a velocity box: standing still is
+// always allowed, as SNS assumes and the Controller's bounds guarantee) or, with off_zero, in
+// one problem of ten one joint's box on one side of 0.
+struct Problem {
+  int n = 0;
+  std::vector<int> priority;
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b, lo, hi;
+  std::vector<Eigen::MatrixXd> Ak;
+  std::vector<Eigen::VectorXd> bk;
+};
+
+Problem randomProblem(std::mt19937& rng, int n_min, int n_max, int max_levels, double box_scale,
+                      bool off_zero = false) {
+  std::uniform_int_distribution<int> nd(n_min, n_max), ld(1, max_levels), md(1, 3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Problem p;
+  p.n = nd(rng);
+  const int levels = ld(rng);
+  std::vector<int> rows;
+  int total = 0;
+  for (int k = 0; k < levels; ++k) {
+    const int m = std::min(md(rng), p.n + 1 - total > 0 ? md(rng) : 1);
+    rows.push_back(m);
+    total += m;
+  }
+  p.A = gaussianMatrix(total, p.n, rng);
+  p.b = gaussianMatrix(total, 1, rng).col(0);
+  for (int k = 0, r = 0; k < levels; ++k) {
+    for (int i = 0; i < rows[static_cast<std::size_t>(k)]; ++i) p.priority.push_back(k + 1);
+    p.Ak.push_back(p.A.middleRows(r, rows[static_cast<std::size_t>(k)]));
+    p.bk.push_back(p.b.segment(r, rows[static_cast<std::size_t>(k)]));
+    r += rows[static_cast<std::size_t>(k)];
+  }
+  p.lo.resize(p.n);
+  p.hi.resize(p.n);
+  for (int i = 0; i < p.n; ++i) {
+    p.lo[i] = -box_scale * (0.1 + u(rng));
+    p.hi[i] = box_scale * (0.1 + u(rng));
+  }
+  if (off_zero && u(rng) < 0.1) {  // a box off zero
+    const int i = std::uniform_int_distribution<int>(0, p.n - 1)(rng);
+    const double w = p.hi[i] - p.lo[i];
+    if (u(rng) < 0.5) p.lo[i] = 0.05 * box_scale, p.hi[i] = p.lo[i] + w;
+    else p.hi[i] = -0.05 * box_scale, p.lo[i] = p.hi[i] - w;
+  }
+  return p;
+}
+
+SolverOptions undamped() {
+  SolverOptions o;
+  o.damping_threshold = 1e-12;  // no damping: the exact prioritised pseudoinverse
+  return o;
+}
+
+VelocitySolver makeSolver(const Problem& p, const SolverOptions& o) {
+  return VelocitySolver(p.priority, std::vector<double>(p.priority.size(), 1.0), Eigen::VectorXd::Ones(p.n),
+                        Eigen::VectorXd::Constant(p.n, 1e300), o);
+}
+
+TEST(SolverBounds, WhereNoBoundIsReachedTheResultIsTheUnboundedSolveBitForBit) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 1000; ++trial) {
+    Problem p = randomProblem(rng, 2, 8, 3, 1.0);
+    VelocitySolver a = makeSolver(p, SolverOptions{}), bnd = makeSolver(p, SolverOptions{});
+    Eigen::VectorXd q0(p.n), q1(p.n);
+    const SolveReport r0 = a.solve(p.A, p.b, q0);
+    const Eigen::VectorXd lo = Eigen::VectorXd::Constant(p.n, -1e6), hi = Eigen::VectorXd::Constant(p.n, 1e6);
+    const SolveReport r1 = bnd.solve(p.A, p.b, nullptr, lo, hi, q1);
+    ASSERT_EQ((q0 - q1).cwiseAbs().maxCoeff(), 0.0) << "trial " << trial;
+    EXPECT_EQ(r0.status, r1.status);
+    EXPECT_EQ(r1.saturated, 0);
+  }
+}
+
+// Level 1: x1 = 1. Level 2: x2 + x3 = 4 with |x_i| <= 1.5. The second level can reach 3 at
+// most (x2 = x3 = 1.5): the largest scale is 3/4, and level 1 is untouched.
+TEST(SolverBounds, ClosedFormTaskScalingKeepsTheLevelAbove) {
+  Eigen::MatrixXd A(2, 3);
+  A << 1, 0, 0, 0, 1, 1;
+  const Eigen::VectorXd b = Eigen::Vector2d(1.0, 4.0);
+  VelocitySolver s({1, 2}, {1.0, 1.0}, Eigen::VectorXd::Ones(3), Eigen::VectorXd::Constant(3, 1e300), SolverOptions{});
+  Eigen::VectorXd qdot(3);
+  const Eigen::VectorXd lim = Eigen::VectorXd::Constant(3, 1.5);
+  const SolveReport r = s.solve(A, b, nullptr, -lim, lim, qdot);
+  EXPECT_TRUE(matrixNear(qdot, Eigen::Vector3d(1.0, 1.5, 1.5), 1e-12));
+  EXPECT_TRUE(r.scaled);
+  EXPECT_NEAR(r.scale, 0.75, 1e-12);
+  EXPECT_EQ(r.scaled_level, 2);
+  EXPECT_EQ(r.status, SolverStatus::Degraded);
+  // Joint velocity limits of the model are bounds too: vmax = 1.5 gives the same.
+  VelocitySolver v({1, 2}, {1.0, 1.0}, Eigen::VectorXd::Ones(3), lim, SolverOptions{});
+  const Eigen::VectorXd inf = Eigen::VectorXd::Constant(3, 1e300);
+  (void)v.solve(A, b, nullptr, -inf, inf, qdot);
+  EXPECT_TRUE(matrixNear(qdot, Eigen::Vector3d(1.0, 1.5, 1.5), 1e-12));
+}
+
+// One joint saturates; the level is then served by the others through the null space:
+// x1 + x2 = 2 with x1 <= 0.5 -> x = (0.5, 1.5), the level exact, nothing scaled.
+TEST(SolverBounds, ASaturatedJointIsCompensatedByTheOthers) {
+  Eigen::MatrixXd A(1, 2);
+  A << 1, 1;
+  VelocitySolver s({1}, {1.0}, Eigen::VectorXd::Ones(2), Eigen::VectorXd::Constant(2, 1e300), SolverOptions{});
+  Eigen::VectorXd qdot(2);
+  const SolveReport r = s.solve(A, Eigen::VectorXd::Constant(1, 2.0), nullptr, Eigen::Vector2d(-5, -5),
+                                Eigen::Vector2d(0.5, 5), qdot);
+  EXPECT_TRUE(matrixNear(qdot, Eigen::Vector2d(0.5, 1.5), 1e-12));
+  EXPECT_FALSE(r.scaled);
+  EXPECT_EQ(r.saturated, 1);
+  EXPECT_EQ(r.status, SolverStatus::Ok);
+}
+
+TEST(SolverBounds, BoundsThatDoNotOverlapFail) {
+  VelocitySolver s({1}, {1.0}, Eigen::VectorXd::Ones(2), Eigen::Vector2d(1.0, 1.0), SolverOptions{});
+  Eigen::MatrixXd A = Eigen::MatrixXd::Ones(1, 2);
+  Eigen::VectorXd qdot = Eigen::VectorXd::Ones(2);
+  EXPECT_EQ(s.solve(A, Eigen::VectorXd::Ones(1), nullptr, Eigen::Vector2d(0.2, 0), Eigen::Vector2d(0.1, 1), qdot).status,
+            SolverStatus::Failed);
+  EXPECT_EQ(qdot, Eigen::Vector2d::Zero());
+  // Beyond the velocity limit on one side only.
+  EXPECT_EQ(s.solve(A, Eigen::VectorXd::Ones(1), nullptr, Eigen::Vector2d(1.5, 0), Eigen::Vector2d(2, 1), qdot).status,
+            SolverStatus::Failed);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(s.solve(A, Eigen::VectorXd::Ones(1), nullptr, Eigen::Vector2d(nan, 0), Eigen::Vector2d(1, 1), qdot).status,
+            SolverStatus::Failed);
+}
+
+// 1000 random problems (2 to 7 joints, 1 to 3 levels, 2 to 14 bounds): the bounds hold, and
+// the levels compare with the strictly prioritised optimum under the bounds. Where the bounds
+// let every level be served in full, that optimum serves them all and SNS should too; where
+// they do not, the optimum trades a level's direction for its residual and SNS scales it
+// instead (keeping the direction), so the two differ by design. The test checks that the first
+// level where they differ is never better served by SNS than by the optimum (else the
+// reference would be wrong), counts where SNS finds a full solution that exists, and reports
+// how far it is elsewhere.
+TEST(SolverBounds, AgainstTheLexicographicOptimumByEnumeration) {
+  std::mt19937 rng(5);
+  const int trials = 1000;
+  int opt_full = 0, sns_full = 0, saturating = 0, scaled = 0, same_x = 0;
+  double worst_gap = 0.0, sum_gap = 0.0;  // residual gap at the first differing level (scaled cases)
+  int gaps = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    Problem p = randomProblem(rng, 2, 7, 3, 1.0);
+    VelocitySolver s = makeSolver(p, undamped());
+    Eigen::VectorXd qdot(p.n);
+    const SolveReport r = s.solve(p.A, p.b, nullptr, p.lo, p.hi, qdot);
+    ASSERT_NE(r.status, SolverStatus::Failed);
+    ASSERT_FALSE(r.clipped) << "trial " << trial;
+    for (int i = 0; i < p.n; ++i) {
+      ASSERT_GE(qdot[i], p.lo[i] - 1e-12) << "trial " << trial;
+      ASSERT_LE(qdot[i], p.hi[i] + 1e-12) << "trial " << trial;
+    }
+    const LexicographicResult opt = lexicographicOptimum(p.Ak, p.bk, p.lo, p.hi);
+    ASSERT_TRUE(opt.ok);
+    saturating += r.saturated > 0;
+    scaled += r.scaled;
+    // "In full": every level at the residual it has without bounds (the levels above that
+    // cannot be served exactly without bounds keep their least-squares residual).
+    VelocitySolver free_solver = makeSolver(p, undamped());
+    Eigen::VectorXd qfree(p.n);
+    (void)free_solver.solve(p.A, p.b, qfree);
+    bool full_opt = true, full_sns = true;
+    for (std::size_t k = 0; k < p.Ak.size(); ++k) {
+      const double tol = 1e-7 * (1.0 + p.bk[k].norm());
+      const double rf = (p.Ak[k] * qfree - p.bk[k]).norm();
+      full_opt = full_opt && opt.residual[k] <= rf + tol;
+      full_sns = full_sns && (p.Ak[k] * qdot - p.bk[k]).norm() <= rf + tol;
+    }
+    opt_full += full_opt;
+    sns_full += full_opt && full_sns;
+    same_x += (qdot - opt.x).norm() < 1e-7 * (1.0 + opt.x.norm());
+    for (std::size_t k = 0; k < p.Ak.size(); ++k) {
+      const double scale = 1.0 + p.bk[k].norm();
+      if ((p.Ak[k] * qdot - opt.images[k]).norm() <= 1e-7 * scale) continue;
+      const double rs = (p.Ak[k] * qdot - p.bk[k]).norm(), ro = opt.residual[k];
+      ASSERT_GE(rs, ro - 1e-7 * scale) << "trial " << trial << " level " << k + 1
+                                       << ": SNS serves a level better than the lexicographic optimum";
+      if (!full_opt) {
+        worst_gap = std::max(worst_gap, (rs - ro) / scale);
+        sum_gap += (rs - ro) / scale;
+        ++gaps;
+      }
+      break;
+    }
+  }
+  std::printf("bounded solve vs lexicographic optimum, %d problems: %d saturate a joint, %d scale a level;\n"
+              "  every level servable in full: %d, served in full by SNS: %d; qdot equal to the optimum's\n"
+              "  (minimum-norm) qdot: %d; where not servable (%d), residual gap at the first differing level:\n"
+              "  mean %.3g, worst %.3g (relative to 1 + |b_k|)\n",
+              trials, saturating, scaled, opt_full, sns_full, same_x, gaps, gaps ? sum_gap / gaps : 0.0, worst_gap);
+  EXPECT_GE(sns_full, opt_full * 90 / 100);
+}
+
+// One level that the box cannot serve in full: the task scale of SNS against the largest
+// feasible scale found by bisection (feasible: some x in the box has A x = s b, decided by the
+// enumeration). SNS never claims more than is feasible, keeps the direction (A qdot = s b),
+// and the test counts where it finds the largest scale.
+TEST(SolverBounds, TaskScaleAgainstTheLargestFeasibleScaleByBisection) {
+  std::mt19937 rng(9);
+  const int trials = 300;
+  int found = 0, compared = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < trials; ++trial) {
+    Problem p = randomProblem(rng, 2, 6, 1, 0.3);
+    if (p.A.rows() >= p.n) continue;  // a level the box can scale (fewer rows than joints)
+    VelocitySolver s = makeSolver(p, undamped());
+    Eigen::VectorXd qdot(p.n);
+    const SolveReport r = s.solve(p.A, p.b, nullptr, p.lo, p.hi, qdot);
+    ASSERT_NE(r.status, SolverStatus::Failed);
+    auto feasible = [&](double sc) {
+      const LexicographicResult o = lexicographicOptimum({p.A}, {sc * p.b}, p.lo, p.hi, false);
+      return o.ok && o.residual[0] < 1e-9 * (1 + p.b.norm());
+    };
+    double lo = 0.0, hi = 1.0;
+    if (feasible(1.0)) {
+      lo = 1.0;
+    } else {
+      for (int it = 0; it < 40; ++it) (feasible(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+    }
+    ++compared;
+    const double sns = r.scaled ? r.scale : 1.0;
+    ASSERT_LE(sns, hi + 1e-9) << "trial " << trial << ": SNS claims a scale that is not feasible";
+    if (lo - sns > 1e-6)
+      std::printf("trial %d: n %d m %d, SNS scale %.6f (saturated %d, clipped %d), largest %.6f\n", trial, p.n,
+                  static_cast<int>(p.A.rows()), sns, r.saturated, r.clipped, lo);
+    EXPECT_TRUE(matrixNear(p.A * qdot, sns * p.b, 1e-9)) << "trial " << trial << ": direction not kept";
+    worst = std::max(worst, lo - sns);
+    found += lo - sns < 1e-6;
+  }
+  std::printf("task scale vs bisection, %d problems: largest scale found in %d; worst shortfall %.3g\n", compared, found,
+              worst);
+  EXPECT_GE(found, compared * 90 / 100);
+}
+
+// A box that excludes standing still (outside SNS's assumption; the Controller never makes
+// one): the bounds still hold, by clipping where saturation cannot reach them, and the clip is
+// reported.
+TEST(SolverBounds, ABoxOffZeroStillHoldsAndAClipIsReported) {
+  std::mt19937 rng(21);
+  int clipped = 0, off = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    Problem p = randomProblem(rng, 2, 7, 3, 1.0, true);
+    off += (p.lo.array() > 0).any() || (p.hi.array() < 0).any();
+    VelocitySolver s = makeSolver(p, undamped());
+    Eigen::VectorXd qdot(p.n);
+    const SolveReport r = s.solve(p.A, p.b, nullptr, p.lo, p.hi, qdot);
+    ASSERT_NE(r.status, SolverStatus::Failed);
+    ASSERT_TRUE(((qdot - p.lo).array() >= -1e-12).all() && ((p.hi - qdot).array() >= -1e-12).all()) << trial;
+    if (r.clipped) EXPECT_EQ(r.status, SolverStatus::Degraded);
+    clipped += r.clipped;
+  }
+  std::printf("boxes off zero: %d problems with one, %d solves clipped\n", off, clipped);
+}
+
+TEST(SolverBounds, TheBoundedSolveDoesNotAllocate) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    Problem p = randomProblem(rng, 3, 7, 3, 0.3);
+    VelocitySolver s = makeSolver(p, SolverOptions{});
+    Eigen::VectorXd qdot(p.n);
+    (void)s.solve(p.A, p.b, nullptr, p.lo, p.hi, qdot);
+    AllocationGuard g;
+    for (int k = 0; k < 5; ++k) (void)s.solve(p.A, p.b, nullptr, p.lo, p.hi, qdot);
+    EXPECT_EQ(g.count(), 0u) << "trial " << trial;
+  }
+}
+
+}  // namespace
+}  // namespace itasc::test
