@@ -5,6 +5,7 @@ add_executable(itasc_tests
   unit/alloc_counter.cpp
   unit/test_kinematics.cpp
   unit/test_urdf_errors.cpp
+  unit/test_urdf_corpus.cpp
   unit/test_loop_closure.cpp
   unit/test_laser_closure.cpp
   unit/test_velocity_solver.cpp

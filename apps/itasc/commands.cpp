@@ -28,25 +28,7 @@ std::string dataDir() {
 }
 
 int runDescribe(const DescribeArgs& a) {
-  const Robot robot = loadUrdf(a.urdf, a.base, a.tip);
-  std::printf("robot '%s': %d joints, base link '%s', tip link '%s'\n", robot.name().c_str(), robot.numJoints(),
-              robot.baseLink().c_str(), robot.tipLink().c_str());
-  std::printf("%-10s %-10s %12s %12s %12s\n", "joint", "type", "lower", "upper", "velocity");
-  for (const auto& j : robot.joints()) {
-    const char* type = j.type == MotionType::Prismatic ? "prismatic" : (j.limits.bounded ? "revolute" : "continuous");
-    if (j.limits.bounded)
-      std::printf("%-10s %-10s %12.4f %12.4f %12.4f\n", j.name.c_str(), type, j.limits.lower, j.limits.upper, j.limits.velocity);
-    else
-      std::printf("%-10s %-10s %12s %12s %12.4f\n", j.name.c_str(), type, "-", "-", j.limits.velocity);
-  }
-  RobotData data(robot);
-  forwardKinematics(robot, Eigen::VectorXd::Zero(robot.numJoints()), data);
-  const Pose X = linkPose(data, robot.tipIndex());
-  Matrix6X J(6, robot.numJoints());
-  frameJacobian(robot, data, robot.tipIndex(), X.p, J);
-  const Eigen::IOFormat fmt(6, 0, " ", "\n", "  [", "]");
-  std::cout << "tip pose X_W_" << robot.tipLink() << " at q = 0 (m):\n" << X.isometry().matrix().format(fmt) << "\n";
-  std::cout << "tip Jacobian at q = 0 (rows v; w, in w, about the tip origin):\n" << J.format(fmt) << "\n";
+  std::cout << describeRobot(loadUrdf(a.urdf, a.base, a.tip));
   return 0;
 }
 

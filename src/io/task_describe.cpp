@@ -2,10 +2,19 @@
 
 #include "itasc/task/feature_kind.hpp"
 
+#include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
 namespace itasc {
+
+std::string shortestNumber(double v) {
+  char b[32];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
+}
 
 namespace {
 std::string fmt(const char* f, double v) {
@@ -29,7 +38,67 @@ std::string primitives(const PrimitiveChain& c, const std::vector<std::string>& 
   }
   return s.empty() ? "identity" : s;
 }
+// A matrix, one row a line, columns aligned, every entry in its shortest round-trip form.
+std::string matrixText(const Eigen::MatrixXd& M) {
+  std::vector<std::string> cells;
+  std::size_t width = 0;
+  for (Eigen::Index r = 0; r < M.rows(); ++r)
+    for (Eigen::Index c = 0; c < M.cols(); ++c) {
+      cells.push_back(shortestNumber(M(r, c) == 0.0 ? 0.0 : M(r, c)));  // no "-0"
+      width = std::max(width, cells.back().size());
+    }
+  std::string s;
+  for (Eigen::Index r = 0; r < M.rows(); ++r) {
+    s += "  [";
+    for (Eigen::Index c = 0; c < M.cols(); ++c) {
+      const std::string& x = cells[static_cast<std::size_t>(r * M.cols() + c)];
+      if (c > 0) s += ' ';
+      s.append(width - x.size(), ' ').append(x);
+    }
+    s += "]\n";
+  }
+  return s;
+}
+
+// "a * master + b" ("- |b|" for b < 0).
+std::string coupling(const Robot& robot, const JointCoupling& c) {
+  return shortestNumber(c.multiplier) + " * " + robot.joints()[static_cast<std::size_t>(c.master)].name +
+         (std::signbit(c.offset) ? " - " : " + ") + shortestNumber(std::abs(c.offset));
+}
+
+std::string padded(const std::string& s, std::size_t width) { return s + std::string(width > s.size() ? width - s.size() : 1, ' '); }
+
 }  // namespace
+
+std::string describeRobot(const Robot& robot) {
+  std::ostringstream o;
+  o << "robot '" << robot.name() << "': " << robot.numJoints() << " joints, base link '" << robot.baseLink()
+    << "', tip link '" << robot.tipLink() << "'\n";
+  std::size_t w = 10;
+  for (const auto& j : robot.joints()) w = std::max(w, j.name.size() + 2);
+  o << padded("joint", w) << padded("type", 12) << padded("lower", 22) << padded("upper", 22) << "velocity\n";
+  for (const auto& j : robot.joints()) {
+    const char* type = j.type == MotionType::Prismatic ? "prismatic" : (j.limits.bounded ? "revolute" : "continuous");
+    const std::string lo = j.limits.bounded ? shortestNumber(j.limits.lower) : "none";
+    const std::string hi = j.limits.bounded ? shortestNumber(j.limits.upper) : "none";
+    const std::string v = hasVelocityLimit(j.limits) ? shortestNumber(j.limits.velocity) : "none";
+    o << padded(j.name, w) << padded(type, 12) << padded(lo, 22) << padded(hi, 22) << v << "\n";
+  }
+  if (!robot.couplings().empty()) {
+    o << "mimic joints (each follows its master; not joint coordinates; their limits are folded into the master's):\n";
+    for (const auto& c : robot.couplings())
+      o << "  " << c.joint << " = " << coupling(robot, c) << "\n";
+  }
+  for (const auto& warning : robot.warnings()) o << "warning: " << warning << "\n";
+  RobotData data(robot);
+  forwardKinematics(robot, Eigen::VectorXd::Zero(robot.numJoints()), data);
+  const Pose X = linkPose(data, robot.tipIndex());
+  Matrix6X J(6, robot.numJoints());
+  frameJacobian(robot, data, robot.tipIndex(), X.p, J);
+  o << "tip pose X_W_" << robot.tipLink() << " at q = 0 (m):\n" << matrixText(X.isometry().matrix());
+  o << "tip Jacobian at q = 0 (rows v; w, in w, about the tip origin):\n" << matrixText(J);
+  return o.str();
+}
 
 std::string describeTask(const TaskFile& tf) {
   const Task& t = tf.task;
@@ -41,8 +110,12 @@ std::string describeTask(const TaskFile& tf) {
     const auto& j = t.robot.joints()[static_cast<std::size_t>(i)];
     o << "  " << j.name << ": q0 = " << fmt("%.6g", t.q0[i]) << ", weight " << fmt("%.6g", t.joint_weights[i]);
     if (j.limits.bounded) o << ", limits [" << fmt("%.6g", j.limits.lower) << ", " << fmt("%.6g", j.limits.upper) << "]";
-    o << ", velocity limit " << fmt("%.6g", j.limits.velocity * t.solver.velocity_limit_factor) << "\n";
+    o << ", velocity limit "
+      << (hasVelocityLimit(j.limits) ? fmt("%.6g", j.limits.velocity * t.solver.velocity_limit_factor) : "none") << "\n";
   }
+  for (const auto& c : t.robot.couplings())
+    o << "  " << c.joint << ": mimic, q = " << coupling(t.robot, c) << " (not a joint coordinate)\n";
+  for (const auto& w : t.robot.warnings()) o << "  warning: " << w << "\n";
   std::vector<std::string> unames;
   for (const auto& u : t.uncertainty) unames.push_back(u.name);
   o << "uncertainty coordinates (" << t.numUncertain() << "):\n";

@@ -68,7 +68,7 @@ Output parseOutput(const Node& n, const Task& task) {
 }  // namespace
 
 void parseRobot(const Node& r, const std::string& base_dir, Task& task) {
-  r.allowKeys({"urdf", "base", "tip", "q0", "q0_deg", "joint_weights"});
+  r.allowKeys({"urdf", "base", "tip", "q0", "q0_deg", "joint_weights", "velocity_limits"});
   const Node urdf = r.required("urdf");
   std::filesystem::path p = urdf.toString();
   if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
@@ -94,6 +94,14 @@ void parseRobot(const Node& r, const std::string& base_dir, Task& task) {
     const auto w = r["joint_weights"].toDoubles(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       task.joint_weights[i] = w[static_cast<std::size_t>(i)];
+    }
+  }
+  if (r.has("velocity_limits")) {  // replaces the URDF's (where it has none: velocity="0" or no <limit>)
+    const Node list = r["velocity_limits"];
+    const auto v = list.toDoubles(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      if (!(v[static_cast<std::size_t>(i)] > 0)) list.at(static_cast<std::size_t>(i)).fail("must be positive, got " + Node::fmt(v[static_cast<std::size_t>(i)]));
+      task.robot.setVelocityLimit(i, v[static_cast<std::size_t>(i)]);
     }
   }
 }

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <cmath>
 #include <set>
 #include <string>
@@ -127,7 +128,10 @@ class Node {
   double toDouble() const {
     if (!n_.IsScalar()) fail("expected a number");
     double v = 0;
-    if (!YAML::convert<double>::decode(n_, v)) fail("expected a number, got '" + n_.Scalar() + "'");
+    if (!YAML::convert<double>::decode(n_, v)) {
+      if (outOfRange(n_.Scalar())) fail("'" + n_.Scalar() + "' is out of range (a double holds magnitudes up to 1.8e308)");
+      fail("expected a number, got '" + n_.Scalar() + "'");
+    }
     if (!std::isfinite(v)) fail("must be a finite number, got '" + n_.Scalar() + "'");
     return v;
   }
@@ -153,10 +157,21 @@ class Node {
     for (std::size_t i = 0; i < n_.size(); ++i) v.push_back(at(i).toDouble());
     return v;
   }
+  /// A number, or a numeral beyond a double's range (so that toDouble names it).
   bool isNumber() const {
     if (!n_.IsScalar()) return false;
     double v;
-    return YAML::convert<double>::decode(n_, v);
+    return YAML::convert<double>::decode(n_, v) || outOfRange(n_.Scalar());
+  }
+  /// A decimal numeral beyond a double's largest value ("1e400", "-2e308"): yaml-cpp's decode
+  /// fails on it (a tiny one, "1e-400", decodes to 0).
+  static bool outOfRange(const std::string& s) {
+    const char* first = s.data();
+    const char* last = first + s.size();
+    if (first != last && *first == '+') ++first;
+    long double v = 0;  // x86's long double reaches 1e4932
+    const auto [ptr, ec] = std::from_chars(first, last, v);
+    return ptr == last && (ec == std::errc::result_out_of_range || std::abs(v) > 1.7976931348623157e308L);
   }
 
   double getDouble(const std::string& key, double def) const { return has(key) ? (*this)[key].toDouble() : def; }

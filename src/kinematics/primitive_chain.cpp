@@ -46,15 +46,40 @@ void PrimitiveChain::addMotion(const Pose& X_prev_joint, MotionType type, const 
   if (coordinate + 1 > num_coordinates_) num_coordinates_ = coordinate + 1;
 }
 
+void PrimitiveChain::addCoupledMotion(const Pose& X_prev_joint, MotionType type, const Eigen::Vector3d& axis,
+                                      int coordinate, double multiplier, double offset) {
+  if (!std::isfinite(multiplier) || !std::isfinite(offset))
+    throw std::invalid_argument("coupled primitive: multiplier and offset must be finite");
+  addMotion(X_prev_joint, type, axis, coordinate);
+  if (type == MotionType::Fixed || (multiplier == 1.0 && offset == 0.0)) return;  // an ordinary segment
+  segments_.back().multiplier = multiplier;
+  segments_.back().offset = offset;
+  has_couplings_ = true;
+}
+
 void PrimitiveChain::append(const PrimitiveChain& other) {
   for (const Primitive& s : other.segments_) {
     segments_.push_back(s);
     if (s.coordinate + 1 > num_coordinates_) num_coordinates_ = s.coordinate + 1;
   }
+  has_couplings_ = has_couplings_ || other.has_couplings_;
 }
 
-Pose forwardKinematics(const PrimitiveChain& chain, const double* c, const Pose& X_W_base,
-                       ChainData& data) {
+namespace {
+
+// The value driving segment s: c[coordinate], or multiplier * c[coordinate] + offset where the
+// chain has couplings (kCoupled is chosen once per call, so a chain without couplings runs the
+// plain code).
+template <bool kCoupled>
+inline double drive(const Primitive& s, const double* c) {
+  if constexpr (kCoupled)
+    return s.multiplier * c[s.coordinate] + s.offset;
+  else
+    return c[s.coordinate];
+}
+
+template <bool kCoupled>
+Pose forwardKinematicsOf(const PrimitiveChain& chain, const double* c, const Pose& X_W_base, ChainData& data) {
   Pose X = X_W_base;
   const int n = chain.size();
   for (int k = 0; k < n; ++k) {
@@ -65,7 +90,7 @@ Pose forwardKinematics(const PrimitiveChain& chain, const double* c, const Pose&
       if (!s.origin_rotation_is_identity) X.R = (X.R * s.X_prev_joint.R).eval();
     }
     if (s.type == MotionType::Revolute) {
-      const double q = c[s.coordinate];
+      const double q = drive<kCoupled>(s, c);
       if (s.axis_index >= 0) {
         rightMultiplyAxisRotation(X.R, s.axis_index, std::cos(q), s.axis_sign * std::sin(q));
       } else {
@@ -73,13 +98,48 @@ Pose forwardKinematics(const PrimitiveChain& chain, const double* c, const Pose&
       }
     } else if (s.type == MotionType::Prismatic) {
       if (s.axis_index >= 0)
-        X.p += (s.axis_sign * c[s.coordinate]) * X.R.col(s.axis_index);
+        X.p += (s.axis_sign * drive<kCoupled>(s, c)) * X.R.col(s.axis_index);
       else
-        X.p.noalias() += X.R * (s.axis * c[s.coordinate]);
+        X.p.noalias() += X.R * (s.axis * drive<kCoupled>(s, c));
     }
     data.X_W_frame[static_cast<std::size_t>(k)] = X;
   }
   return X;
+}
+
+template <bool kCoupled>
+void addJacobianOf(const PrimitiveChain& chain, const ChainData& data, int last, const Eigen::Vector3d& p_W,
+                   double sign, Eigen::Ref<Matrix6X>& J) {
+  for (int k = 0; k <= last; ++k) {
+    const Primitive& s = chain[k];
+    if (s.type == MotionType::Fixed) continue;
+    const Pose& X = data.X_W_frame[static_cast<std::size_t>(k)];
+    // The axis is invariant under its own motion: a_W = R_W_frame * a = R_W_joint * a.
+    Eigen::Vector3d a_W;
+    if (s.axis_index >= 0)
+      a_W = s.axis_sign * X.R.col(s.axis_index);
+    else
+      a_W.noalias() = X.R * s.axis;
+    // d(segment value)/dc = multiplier: a coupled segment's column, scaled, sums into its coordinate's.
+    double w = sign;
+    if constexpr (kCoupled) w *= s.multiplier;
+    auto col = J.col(s.coordinate);
+    if (s.type == MotionType::Revolute) {
+      // A rotation leaves the joint origin in place: o_W = origin of frame k.
+      col.head<3>() += w * a_W.cross(p_W - X.p);
+      col.tail<3>() += w * a_W;
+    } else {
+      col.head<3>() += w * a_W;
+    }
+  }
+}
+
+}  // namespace
+
+Pose forwardKinematics(const PrimitiveChain& chain, const double* c, const Pose& X_W_base,
+                       ChainData& data) {
+  return chain.hasCouplings() ? forwardKinematicsOf<true>(chain, c, X_W_base, data)
+                              : forwardKinematicsOf<false>(chain, c, X_W_base, data);
 }
 
 Pose forwardKinematicsIfChanged(const PrimitiveChain& chain, const double* c, const Pose& X_W_base, ChainData& data) {
@@ -98,25 +158,10 @@ Pose forwardKinematicsIfChanged(const PrimitiveChain& chain, const double* c, co
 
 void addJacobian(const PrimitiveChain& chain, const ChainData& data, int last, const Eigen::Vector3d& p_W,
                  double sign, Eigen::Ref<Matrix6X> J) {
-  for (int k = 0; k <= last; ++k) {
-    const Primitive& s = chain[k];
-    if (s.type == MotionType::Fixed) continue;
-    const Pose& X = data.X_W_frame[static_cast<std::size_t>(k)];
-    // The axis is invariant under its own motion: a_W = R_W_frame * a = R_W_joint * a.
-    Eigen::Vector3d a_W;
-    if (s.axis_index >= 0)
-      a_W = s.axis_sign * X.R.col(s.axis_index);
-    else
-      a_W.noalias() = X.R * s.axis;
-    auto col = J.col(s.coordinate);
-    if (s.type == MotionType::Revolute) {
-      // A rotation leaves the joint origin in place: o_W = origin of frame k.
-      col.head<3>() += sign * a_W.cross(p_W - X.p);
-      col.tail<3>() += sign * a_W;
-    } else {
-      col.head<3>() += sign * a_W;
-    }
-  }
+  if (chain.hasCouplings())
+    addJacobianOf<true>(chain, data, last, p_W, sign, J);
+  else
+    addJacobianOf<false>(chain, data, last, p_W, sign, J);
 }
 
 }  // namespace itasc

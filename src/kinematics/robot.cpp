@@ -6,18 +6,30 @@ namespace itasc {
 
 Robot::Robot(std::string name, std::string base_link, PrimitiveChain chain,
              std::vector<std::string> segment_joint, std::vector<std::string> segment_child_link,
-             std::vector<RobotJoint> joints)
+             std::vector<RobotJoint> joints, std::vector<JointCoupling> couplings)
     : name_(std::move(name)),
       base_link_(std::move(base_link)),
       chain_(std::move(chain)),
       segment_joint_(std::move(segment_joint)),
       segment_child_link_(std::move(segment_child_link)),
-      joints_(std::move(joints)) {
+      joints_(std::move(joints)),
+      couplings_(std::move(couplings)) {
   if (static_cast<int>(segment_child_link_.size()) != chain_.size() ||
       static_cast<int>(segment_joint_.size()) != chain_.size())
     throw std::invalid_argument("Robot: one link and one joint name per chain segment expected");
   if (chain_.numCoordinates() != static_cast<int>(joints_.size()))
     throw std::invalid_argument("Robot: number of joint coordinates does not match the chain");
+  for (const JointCoupling& c : couplings_)
+    if (c.master < 0 || c.master >= numJoints()) throw std::invalid_argument("Robot: a coupling's master is not a joint");
+}
+
+std::vector<std::string> Robot::warnings() const {
+  std::vector<std::string> w;
+  for (const RobotJoint& j : joints_)
+    if (!hasVelocityLimit(j.limits))
+      w.push_back((j.source.empty() ? "" : j.source + ": ") + "joint '" + j.name +
+                  "' has no velocity limit (no <limit velocity> > 0): its speed is not limited; set robot.velocity_limits");
+  return w;
 }
 
 int Robot::linkIndex(const std::string& link) const {

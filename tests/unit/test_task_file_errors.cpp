@@ -87,6 +87,8 @@ const std::vector<BadTask>& goodMessages() {
       {"xyz_wrong_length", 21, "objects.laser_a.frame[0].xyz", {"expected a list of 3 numbers, got 2"}},
       {"nan_number", 34, "constraints[0].trajectory.amplitude", {"must be a finite number", "'.nan'"}},
       {"inf_number", 10, "robot.q0[3]", {"must be a finite number", "'.inf'"}},
+      {"number_out_of_range", 33, "constraints[0].gain", {"'1e400' is out of range (a double holds magnitudes up to 1.8e308)"}},
+      {"velocity_limits_not_positive", 11, "robot.velocity_limits[2]", {"must be positive, got 0"}},
       {"sine_period_zero", 34, "constraints[0].trajectory.period", {"must be positive, got 0"}},
       {"sine_period_negative", 38, "constraints[1].trajectory.period", {"must be positive, got -4"}},
       {"ramp_end_before_start", 34, "constraints[0].trajectory.t_end", {"must be after t_start"}},

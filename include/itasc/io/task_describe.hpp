@@ -1,5 +1,8 @@
 #pragma once
-// The effective configuration of a task, every default made explicit (`itasc check`).
+// The effective configuration of a task, every default made explicit (`itasc check`), and a
+// robot model (`itasc describe`). Numbers that identify a model (poses, couplings, limits in
+// describeRobot) are printed in the shortest form that reads back to the same double; a
+// limit that is not given prints as "none".
 
 #include <string>
 
@@ -8,5 +11,12 @@
 namespace itasc {
 
 std::string describeTask(const TaskFile& tf);
+
+/// Joints (type, limits, velocity limits), mimic couplings, warnings, and the tip's pose and
+/// Jacobian at q = 0.
+std::string describeRobot(const Robot& robot);
+
+/// The shortest decimal form of v that reads back as v ("0.1", "1e+300", "-2.7925268031909272").
+std::string shortestNumber(double v);
 
 }  // namespace itasc

@@ -15,6 +15,11 @@
 // the frame the poses are given in (normally the world w), is [a_W x (p - o_W); a_W] for a
 // rotation about the axis a_W through the joint origin o_W, and [a_W; 0] for a translation
 // along a_W. The twist of the frame rigidly attached at p is J * cdot, with twists [v; w].
+//
+// Coupled segments (URDF <mimic>): a segment may be driven by multiplier * c[i_k] + offset
+// instead of c[i_k]. Its Jacobian column is added, times the multiplier, into column i_k:
+// the columns of coupled segments sum. A chain without coupled segments takes the same code
+// path as before couplings existed (the evaluation is chosen once per call).
 
 #include <cstdint>
 #include <string>
@@ -32,6 +37,8 @@ struct Primitive {
   MotionType type = MotionType::Fixed;
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit axis, in the joint frame
   int coordinate = -1;  ///< index into the coordinate vector; -1 for a fixed segment
+  double multiplier = 1.0;  ///< coupled segment: M_k is driven by multiplier * c[coordinate] + offset
+  double offset = 0.0;
 
   // Derived when added (speed): axis along +-x, +-y or +-z, and identity origins.
   int axis_index = -1;      ///< 0, 1, 2 for an axis along a coordinate axis, -1 otherwise
@@ -49,6 +56,10 @@ class PrimitiveChain {
   /// but must be non-zero and finite; throws std::invalid_argument otherwise.
   void addMotion(const Pose& X_prev_joint, MotionType type, const Eigen::Vector3d& axis,
                  int coordinate);
+  /// The same, driven by multiplier * c[coordinate] + offset (a coupled segment; multiplier and
+  /// offset finite, else std::invalid_argument).
+  void addCoupledMotion(const Pose& X_prev_joint, MotionType type, const Eigen::Vector3d& axis, int coordinate,
+                        double multiplier, double offset);
   /// Appends all segments of `other`.
   void append(const PrimitiveChain& other);
 
@@ -56,10 +67,13 @@ class PrimitiveChain {
   const Primitive& operator[](int k) const { return segments_[static_cast<std::size_t>(k)]; }
   /// One more than the largest coordinate index used (0 for a constant chain).
   int numCoordinates() const { return num_coordinates_; }
+  /// Some segment is coupled (multiplier != 1 or offset != 0).
+  bool hasCouplings() const { return has_couplings_; }
 
  private:
   std::vector<Primitive> segments_;
   int num_coordinates_ = 0;
+  bool has_couplings_ = false;
 };
 
 /// Workspace for a primitive chain: the pose of every frame after each segment, and the inputs

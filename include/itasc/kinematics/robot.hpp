@@ -6,6 +6,11 @@
 // revolute, continuous or prismatic joint on it is one joint coordinate q_i, in the order
 // from base to tip. Fixed joints are constant segments. The number of joints is a run-time
 // property of the model.
+//
+// Mimic joints (URDF <mimic joint="m" multiplier="a" offset="b">) on the chain are not joint
+// coordinates: the joint follows its master m, q_mimic = a * q_m + b, in forward kinematics,
+// and its Jacobian column is added, times a, into the master's (couplings()). The mimic's
+// position and velocity limits are folded into the master's (urdf_loader.hpp).
 
 #include <string>
 #include <vector>
@@ -21,10 +26,23 @@ struct JointLimits {
   bool bounded = false;    ///< false for continuous joints
 };
 
+/// The largest velocity limit that means "no limit" (JointLimits::velocity's default).
+inline constexpr double kNoVelocityLimit = 1e300;
+inline bool hasVelocityLimit(const JointLimits& l) { return l.velocity < kNoVelocityLimit; }
+
 struct RobotJoint {
   std::string name;
   MotionType type = MotionType::Revolute;  ///< Revolute (also URDF continuous) or Prismatic
   JointLimits limits;
+  std::string source;  ///< where the joint is defined ("<file>:<line>"), for messages; may be empty
+};
+
+/// A joint of the chain that mimics a joint coordinate: q_joint = multiplier * q[master] + offset.
+struct JointCoupling {
+  std::string joint;  ///< the mimic joint's name
+  int master = -1;    ///< index of the master in q
+  double multiplier = 1.0;
+  double offset = 0.0;
 };
 
 /// Link index convention: -1 is the base link (pose: identity in w); k >= 0 is the link after
@@ -34,7 +52,7 @@ class Robot {
   Robot() = default;
   Robot(std::string name, std::string base_link, PrimitiveChain chain,
         std::vector<std::string> segment_joint, std::vector<std::string> segment_child_link,
-        std::vector<RobotJoint> joints);
+        std::vector<RobotJoint> joints, std::vector<JointCoupling> couplings = {});
 
   const std::string& name() const { return name_; }
   int numJoints() const { return static_cast<int>(joints_.size()); }
@@ -43,6 +61,14 @@ class Robot {
   const std::string& baseLink() const { return base_link_; }
   const std::string& tipLink() const { return segment_child_link_.empty() ? base_link_ : segment_child_link_.back(); }
   int tipIndex() const { return chain_.size() - 1; }
+  /// The mimic joints of the chain, base to tip (empty for most robots).
+  const std::vector<JointCoupling>& couplings() const { return couplings_; }
+  /// Sets joint i's velocity limit (> 0, kNoVelocityLimit for none), e.g. from the task file's
+  /// robot.velocity_limits. Configuration time only.
+  void setVelocityLimit(int i, double velocity) { joints_[static_cast<std::size_t>(i)].limits.velocity = velocity; }
+  /// What the model lacks that a user should know (one line each, naming the file and line):
+  /// joints of the chain without a velocity limit.
+  std::vector<std::string> warnings() const;
 
   /// Index of a link on the chain (-1 for the base); throws std::invalid_argument naming the
   /// link and the links on the chain if it is not one of them.
@@ -62,6 +88,7 @@ class Robot {
   std::vector<std::string> segment_joint_;
   std::vector<std::string> segment_child_link_;
   std::vector<RobotJoint> joints_;
+  std::vector<JointCoupling> couplings_;
 };
 
 /// Workspace: poses of every link. Built once per model; reused each cycle.

@@ -1,0 +1,28 @@
+<?xml version="1.0"?>
+<!-- FAULT: joint2 (on the chain) mimics joint 'ghost', which is not defined. -->
+<robot name="bad_mimic_missing_master">
+  <link name="base"/>
+  <link name="link1"/>
+  <link name="link2"/>
+  <link name="tool"/>
+  <joint name="joint1" type="revolute">
+    <parent link="base"/>
+    <child link="link1"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1.5" upper="1.5" velocity="1" effort="10"/>
+  </joint>
+  <joint name="joint2" type="revolute">
+    <parent link="link1"/>
+    <child link="link2"/>
+    <origin xyz="0 0 0.3" rpy="0 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" velocity="1" effort="10"/>
+    <mimic joint="ghost" multiplier="1" offset="0"/>
+  </joint>
+  <joint name="tool_joint" type="fixed">
+    <parent link="link2"/>
+    <child link="tool"/>
+    <origin xyz="0.2 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>
