@@ -2,6 +2,7 @@ add_library(itasc
   kinematics/primitive_chain.cpp
   kinematics/inverse6.cpp
   kinematics/robot.cpp
+  kinematics/urdf_document.cpp
   kinematics/urdf_loader.cpp
   task/trajectory.cpp
   task/virtual_kinematic_chain.cpp

@@ -79,7 +79,7 @@ inline double drive(const Primitive& s, const double* c) {
 }
 
 template <bool kCoupled>
-Pose forwardKinematicsOf(const PrimitiveChain& chain, const double* c, const Pose& X_W_base, ChainData& data) {
+[[gnu::always_inline]] inline Pose forwardKinematicsOf(const PrimitiveChain& chain, const double* c, const Pose& X_W_base, ChainData& data) {
   Pose X = X_W_base;
   const int n = chain.size();
   for (int k = 0; k < n; ++k) {
@@ -108,7 +108,7 @@ Pose forwardKinematicsOf(const PrimitiveChain& chain, const double* c, const Pos
 }
 
 template <bool kCoupled>
-void addJacobianOf(const PrimitiveChain& chain, const ChainData& data, int last, const Eigen::Vector3d& p_W,
+[[gnu::always_inline]] inline void addJacobianOf(const PrimitiveChain& chain, const ChainData& data, int last, const Eigen::Vector3d& p_W,
                    double sign, Eigen::Ref<Matrix6X>& J) {
   for (int k = 0; k <= last; ++k) {
     const Primitive& s = chain[k];
