@@ -48,6 +48,10 @@ Output parseOutput(const Node& n, const Task& task) {
   if (s.rfind("joint:", 0) == 0) {
     o.kind = Output::Kind::Joint;
     o.joint = task.robot.jointIndex(s.substr(6));
+    for (const JointCoupling& c : task.robot.couplings())
+      if (o.joint < 0 && c.joint == s.substr(6))
+        n.fail("joint '" + c.joint + "' is a mimic of joint '" + task.robot.joints()[static_cast<std::size_t>(c.master)].name +
+               "', not a joint coordinate (use joint:" + task.robot.joints()[static_cast<std::size_t>(c.master)].name + ")");
     if (o.joint < 0) n.fail("unknown joint '" + s.substr(6) + "'");
     return o;
   }

@@ -174,6 +174,9 @@ JointRecords validate(const TiXmlDocument& doc, const std::string& source) {
     if ((r.axis = j->FirstChildElement("axis"))) v.numbers(r.axis, "xyz", 3, ctx + " <axis>");
     if ((r.limit = j->FirstChildElement("limit"))) {
       for (const char* a : {"lower", "upper", "velocity", "effort"}) v.numbers(r.limit, a, 1, ctx + " <limit>");
+      for (const char* a : {"effort", "velocity"})  // urdfdom refuses the file without them
+        if (r.limit->Attribute(a) == nullptr)
+          v.fail(r.limit, ctx + " <limit> has no " + a + " attribute (URDF requires effort and velocity; velocity=\"0\" says none)");
     } else if (r.type == "revolute" || r.type == "prismatic") {  // urdfdom refuses the file too
       v.fail(j, ctx + ": a " + r.type + " joint needs a <limit> element (URDF requires it)");
     }

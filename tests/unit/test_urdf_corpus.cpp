@@ -345,7 +345,58 @@ TEST(UrdfMimic, MimicsOfFixedJointsAndImpossibleLimitsAreRefused) {
   EXPECT_EQ(r.joints()[0].limits.upper, 1.0);
 }
 
+TEST(UrdfMimic, AMimicIsNoJointOutputOfATaskFile) {
+  const std::string task = R"(
+robot:
+  urdf: ../tests/data/good_mimic.urdf
+  tip: tool
+  q0: [0.1, 0.1, 0.0]
+objects:
+  target: {frame: [{xyz: [0.1, 0.0, 0.5]}]}
+  tool: {parent: tool}
+features:
+  p: {type: point_to_point, o1: target, o2: tool}
+constraints:
+  - {output: p.distance, trajectory: 0.1}
+  - {output: joint:%s, trajectory: 0.1}
+)";
+  char text[1024];
+  std::snprintf(text, sizeof text, task.c_str(), "j3");
+  EXPECT_EQ(taskFromYaml(text).task.constraints[1].output.joint, 1);
+  std::snprintf(text, sizeof text, task.c_str(), "j2");
+  expectConfigError([&] { (void)taskFromYaml(text); },
+                    {"<test>:13: constraints[1].output: joint 'j2' is a mimic of joint 'j1', not a joint coordinate (use joint:j1)"});
+  // check lists the couplings.
+  std::snprintf(text, sizeof text, task.c_str(), "j1");
+  const std::string d = describeTask(taskFromYaml(text));
+  EXPECT_NE(d.find("  j4: mimic, q = -1 * j1 - 0.09999999999999998 (not a joint coordinate)\n"), std::string::npos) << d;
+}
+
 // --- numbers ------------------------------------------------------------------------------------
+
+TEST(UrdfLimits, ALimitWithoutVelocityOrEffortIsNamed) {
+  // urdfdom refuses these files too, without a line: the loader names the element first.
+  const auto urdf = [](const std::string& limit) {
+    return R"(<robot name="r"><link name="a"/><link name="b"/>
+  <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+    )" + limit + R"(
+  </joint>
+</robot>)";
+  };
+  expectConfigError([&] { (void)parseUrdf(urdf(R"(<limit lower="0" upper="1" effort="1"/>)"), "<mem>"); },
+                    {"<mem>:3: joint 'j' <limit> has no velocity attribute (URDF requires effort and velocity"});
+  expectConfigError([&] { (void)parseUrdf(urdf(R"(<limit lower="0" upper="1" velocity="1"/>)"), "<mem>"); },
+                    {"<mem>:3: joint 'j' <limit> has no effort attribute"});
+  // lower above upper is urdfdom's to accept; only on the chain is it an error.
+  const std::string inverted = R"(<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+  <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+    <limit lower="1" upper="-1" velocity="1" effort="1"/></joint>
+  <joint name="k" type="revolute"><parent link="a"/><child link="c"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+</robot>)";
+  EXPECT_EQ(parseUrdf(inverted, "<mem>", "a", "c").numJoints(), 1);
+  expectConfigError([&] { (void)parseUrdf(inverted, "<mem>", "a", "b"); }, {"<mem>:3: joint 'j' <limit>: lower 1.000000 is above upper"});
+}
 
 TEST(UrdfNumbers, AHugeNumberIsOutOfRangeAndATinyOneRoundsToZero) {
   const auto urdf = [](const std::string& z) {
