@@ -171,7 +171,9 @@ JointRecords validate(const TiXmlDocument& doc, const std::string& source) {
       v.numbers(o, "xyz", 3, ctx + " <origin>");
       v.numbers(o, "rpy", 3, ctx + " <origin>");
     }
-    if ((r.axis = j->FirstChildElement("axis"))) v.numbers(r.axis, "xyz", 3, ctx + " <axis>");
+    // urdfdom reads no <axis> of a fixed or floating joint: neither do we.
+    if (r.type != "fixed" && r.type != "floating" && (r.axis = j->FirstChildElement("axis")))
+      v.numbers(r.axis, "xyz", 3, ctx + " <axis>");
     if ((r.limit = j->FirstChildElement("limit"))) {
       for (const char* a : {"lower", "upper", "velocity", "effort"}) v.numbers(r.limit, a, 1, ctx + " <limit>");
       for (const char* a : {"effort", "velocity"})  // urdfdom refuses the file without them

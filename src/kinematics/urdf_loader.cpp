@@ -53,20 +53,11 @@ std::string num(double v) {
   return std::string(b, r.ptr);
 }
 
-// A chain joint's coupling to its master (master < 0: an independent joint coordinate).
-struct Coupling {
-  int master = -1;
-  double multiplier = 1.0, offset = 0.0;
-  std::string master_name;
-};
-struct ChainJoints {
-  std::vector<Coupling> coupling;  // per joint of the chain, base to tip
-};
-
 // What the chain needs of its joints: 1-DOF or fixed joints, a direction for each axis, limits
 // in order, and each mimic following a joint coordinate of the chain (through other mimics,
-// composed: q = a1 (a2 q_m + b2) + b1). Errors name the file, the line and the element.
-ChainJoints checkChain(const std::vector<const JointRecord*>& on_chain, const JointRecords& records, const Validator& v,
+// composed: q = a1 (a2 q_m + b2) + b1). Returns each chain joint's coupling, base to tip
+// (master -1: an independent joint coordinate). Errors name the file, the line and the element.
+std::vector<JointCoupling> checkChain(const std::vector<const JointRecord*>& on_chain, const JointRecords& records, const Validator& v,
                        const std::string& span) {
   std::map<std::string, int> coordinate;  // the independent joint coordinates, base to tip
   for (const JointRecord* r : on_chain) {
@@ -89,9 +80,10 @@ ChainJoints checkChain(const std::vector<const JointRecord*>& on_chain, const Jo
     }
     if (r->mimic == nullptr) coordinate.emplace(r->name, static_cast<int>(coordinate.size()));
   }
-  ChainJoints out;
+  std::vector<JointCoupling> out;
   for (const JointRecord* r : on_chain) {
-    Coupling c;
+    JointCoupling c;
+    c.joint = r->name;
     if (r->moving() && r->mimic != nullptr) {
       const std::string ctx = "joint '" + r->name + "' <mimic>";
       std::vector<std::string> trail{r->name};
@@ -121,9 +113,8 @@ ChainJoints checkChain(const std::vector<const JointRecord*>& on_chain, const Jo
         v.fail(r->mimic, ctx + ": it follows joint '" + cur->name + "'" + via + ", which is not on the chain " + span +
                              ": a mimic joint on the chain must follow a joint of the chain");
       c.master = m->second;
-      c.master_name = cur->name;
     }
-    out.coupling.push_back(c);
+    out.push_back(c);
   }
   return out;
 }
@@ -143,7 +134,7 @@ JointLimits limitsOf(const urdf::Joint& j) {
 // A mimic q = a q_m + b within [lo, hi] with speed <= v bounds its master: q_m within
 // [(lo - b)/a, (hi - b)/a] (ends swapped for a < 0) and |qdot_m| <= v/|a|, intersected with
 // the master's own. With a = 0 the mimic is constant: b must lie within [lo, hi].
-void foldMimicLimits(const JointRecord& r, const urdf::Joint& j, const Coupling& c, RobotJoint& master,
+void foldMimicLimits(const JointRecord& r, const urdf::Joint& j, const JointCoupling& c, RobotJoint& master,
                      const Validator& v) {
   const JointLimits mine = limitsOf(j);
   const std::string ctx = "joint '" + r.name + "' <mimic>";
@@ -219,7 +210,7 @@ Robot parseUrdf(const std::string& xml, const std::string& source, const std::st
 
   std::vector<const JointRecord*> on_chain;  // base to tip
   for (auto it = path.rbegin(); it != path.rend(); ++it) on_chain.push_back(&records.at((*it)->name));
-  const ChainJoints cj = checkChain(on_chain, records, Validator(source), "from '" + base_link + "' to '" + tip_link + "'");
+  const std::vector<JointCoupling> coupling = checkChain(on_chain, records, Validator(source), "from '" + base_link + "' to '" + tip_link + "'");
 
   PrimitiveChain chain;
   std::vector<std::string> seg_joint, seg_link;
@@ -237,7 +228,7 @@ Robot parseUrdf(const std::string& xml, const std::string& source, const std::st
         throw ConfigError(source + ": joint '" + j.name + "': the axis (" + std::to_string(axis.x()) + ", " +
                           std::to_string(axis.y()) + ", " + std::to_string(axis.z()) + ") is not a direction");
       const MotionType type = j.type == urdf::Joint::PRISMATIC ? MotionType::Prismatic : MotionType::Revolute;
-      const Coupling& c = cj.coupling[k];
+      const JointCoupling& c = coupling[k];
       if (c.master < 0) {
         RobotJoint rj;
         rj.name = j.name;
@@ -248,7 +239,7 @@ Robot parseUrdf(const std::string& xml, const std::string& source, const std::st
         joints.push_back(rj);
       } else {
         chain.addCoupledMotion(X, type, axis, c.master, c.multiplier, c.offset);
-        couplings.push_back({j.name, c.master, c.multiplier, c.offset});
+        couplings.push_back(c);
       }
     }
     seg_joint.push_back(j.name);
@@ -256,9 +247,9 @@ Robot parseUrdf(const std::string& xml, const std::string& source, const std::st
   }
   // A mimic's limits bound its master (urdf_loader.hpp), checked once every master exists.
   for (std::size_t k = 0; k < on_chain.size(); ++k)
-    if (cj.coupling[k].master >= 0)
-      foldMimicLimits(*on_chain[k], *path[path.size() - 1 - k], cj.coupling[k],
-                      joints[static_cast<std::size_t>(cj.coupling[k].master)], Validator(source));
+    if (coupling[k].master >= 0)
+      foldMimicLimits(*on_chain[k], *path[path.size() - 1 - k], coupling[k],
+                      joints[static_cast<std::size_t>(coupling[k].master)], Validator(source));
   return Robot(model->getName(), base_link, std::move(chain), std::move(seg_joint), std::move(seg_link),
                std::move(joints), std::move(couplings));
 }

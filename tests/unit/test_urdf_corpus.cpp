@@ -409,6 +409,11 @@ TEST(UrdfNumbers, AHugeNumberIsOutOfRangeAndATinyOneRoundsToZero) {
   expectConfigError([&] { (void)parseUrdf(urdf("-2e308"), "<mem>"); }, {"'-2e308' is out of range"});
   const Robot r = parseUrdf(urdf("1e-400"), "<mem>");
   EXPECT_EQ(r.chain()[0].X_prev_joint.p.z(), 0.0);
+  // urdfdom reads no axis of a fixed joint (real files carry odd ones): neither does the loader.
+  const std::string odd_axis = R"(<robot name="r"><link name="a"/><link name="b"/>
+  <joint name="j" type="fixed"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/></joint>
+</robot>)";
+  EXPECT_EQ(parseUrdf(odd_axis, "<mem>").chain().size(), 1);
 }
 
 TEST(DescribeRobot, UnboundedIsNoneAndPosesReadBackExactly) {
