@@ -28,8 +28,8 @@ std::string primitives(const PrimitiveChain& c, const std::vector<std::string>& 
     const Primitive& p = c[k];
     if (!s.empty()) s += " * ";
     if (p.type == MotionType::Fixed) {
-      s += "const(p=[" + fmt("%.6g", p.X_prev_joint.p.x()) + "," + fmt("%.6g", p.X_prev_joint.p.y()) + "," +
-           fmt("%.6g", p.X_prev_joint.p.z()) + "]" + (p.origin_rotation_is_identity ? "" : ", R") + ")";
+      s += "const(p=[" + shortestNumber(p.X_prev_joint.p.x()) + "," + shortestNumber(p.X_prev_joint.p.y()) + "," +
+           shortestNumber(p.X_prev_joint.p.z()) + "]" + (p.origin_rotation_is_identity ? "" : ", R") + ")";
     } else {
       const char* axis = p.axis_index == 0 ? "x" : p.axis_index == 1 ? "y" : p.axis_index == 2 ? "z" : "a";
       s += std::string(p.type == MotionType::Revolute ? "R" : "T") + (p.axis_sign < 0 ? "-" : "") + axis + "(" +
