@@ -64,7 +64,7 @@ std::vector<JointCoupling> checkChain(const std::vector<const JointRecord*>& on_
     const std::string ctx = "joint '" + r->name + "'";
     if (r->type == "floating" || r->type == "planar")
       v.fail(r->element, ctx + " is " + r->type + " and lies on the chain " + span +
-                             ": the chain's joints must be revolute, continuous, prismatic or fixed");
+                             ": the chain's joints must be revolute, continuous, prismatic or fixed (choose a base link below it)");
     if (!r->moving()) continue;
     if (r->axis != nullptr) {
       // urdfdom 3.0 makes an <axis> without xyz the zero vector (the URDF default is 1 0 0).
