@@ -49,6 +49,10 @@ Output parseOutput(const Node& n, const Task& task) {
   if (s.rfind("joint:", 0) == 0) {
     o.kind = Output::Kind::Joint;
     o.joint = task.robot.jointIndex(s.substr(6));
+    for (const JointCoupling& c : task.robot.couplings())
+      if (o.joint < 0 && c.joint == s.substr(6))
+        n.fail("joint '" + c.joint + "' is a mimic of joint '" + task.robot.joints()[static_cast<std::size_t>(c.master)].name +
+               "', not a joint coordinate (use joint:" + task.robot.joints()[static_cast<std::size_t>(c.master)].name + ")");
     if (o.joint < 0) n.fail("unknown joint '" + s.substr(6) + "'");
     return o;
   }
@@ -69,7 +73,7 @@ Output parseOutput(const Node& n, const Task& task) {
 }  // namespace
 
 void parseRobot(const Node& r, const std::string& base_dir, Task& task) {
-  r.allowKeys({"urdf", "base", "tip", "q0", "q0_deg", "joint_weights", "acceleration_limits"});
+  r.allowKeys({"urdf", "base", "tip", "q0", "q0_deg", "joint_weights", "velocity_limits", "acceleration_limits"});
   const Node urdf = r.required("urdf");
   std::filesystem::path p = urdf.toString();
   if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
@@ -108,6 +112,14 @@ void parseRobot(const Node& r, const std::string& base_dir, Task& task) {
     } else {
       const auto v = a.toDoubles(static_cast<std::size_t>(n));
       task.acceleration_limits = Eigen::Map<const Eigen::VectorXd>(v.data(), n);
+    }
+  }
+  if (r.has("velocity_limits")) {  // replaces the URDF's (where it has none: velocity="0" or no <limit>)
+    const Node list = r["velocity_limits"];
+    const auto v = list.toDoubles(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      if (!(v[static_cast<std::size_t>(i)] > 0)) list.at(static_cast<std::size_t>(i)).fail("must be positive, got " + Node::fmt(v[static_cast<std::size_t>(i)]));
+      task.robot.setVelocityLimit(i, v[static_cast<std::size_t>(i)]);
     }
   }
 }

@@ -1,130 +1,28 @@
 #include "itasc/kinematics/urdf_loader.hpp"
 
+// The robot from a URDF file: the document's checks (urdf_document.hpp), urdfdom's parse, and
+// the chosen chain: its joints' types, axes and limits, the mimic couplings and their limits.
 #include <console_bridge/console.h>
-#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <set>
 #include <sstream>
 
 #include "itasc/error.hpp"
+#include "urdf_document.hpp"
 
 namespace itasc {
 
+using urdf_detail::JointRecord;
+using urdf_detail::JointRecords;
+using urdf_detail::Validator;
+
 namespace {
-
-// --- strict, locale-independent number parsing -----------------------------------------------
-
-bool parseDouble(const std::string& token, double& value) {
-  const char* first = token.data();
-  const char* last = first + token.size();
-  if (first != last && *first == '+') ++first;
-  auto [ptr, ec] = std::from_chars(first, last, value);
-  return ec == std::errc() && ptr == last;
-}
-
-std::vector<std::string> splitWhitespace(const std::string& s) {
-  std::vector<std::string> out;
-  std::istringstream in(s);
-  std::string tok;
-  while (in >> tok) out.push_back(tok);
-  return out;
-}
-
-// TinyXML 2.6.2 (Debian's, used by urdfdom) trusts UTF-8 lead bytes: a lead byte that is not
-// followed by its continuation bytes makes it step over the string's terminating NUL and read
-// past the buffer (found by fuzz_urdf). So the text must be well-formed UTF-8 (RFC 3629: no
-// overlong forms, no surrogates, at most U+10FFFF) without NUL bytes before TinyXML sees it.
-// Throws ConfigError naming the line and column (in bytes, from 1) of the lead byte of the
-// first ill-formed sequence (the byte itself for a NUL or a stray byte). Lines end at '\n'.
-void checkUtf8Text(const std::string& text, const std::string& source) {
-  const auto* s = reinterpret_cast<const unsigned char*>(text.data());
-  const std::size_t n = text.size();
-  std::size_t line = 1, line_start = 0;
-  for (std::size_t i = 0; i < n;) {
-    const unsigned char c = s[i];
-    std::size_t len = 0;
-    unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
-    if (c == 0) {
-      len = 0;
-    } else if (c < 0x80) {
-      len = 1;
-    } else if (c >= 0xC2 && c <= 0xDF) {
-      len = 2;
-    } else if (c >= 0xE0 && c <= 0xEF) {
-      len = 3;
-      if (c == 0xE0) lo = 0xA0;  // no overlong forms
-      if (c == 0xED) hi = 0x9F;  // no surrogates
-    } else if (c >= 0xF0 && c <= 0xF4) {
-      len = 4;
-      if (c == 0xF0) lo = 0x90;
-      if (c == 0xF4) hi = 0x8F;  // at most U+10FFFF
-    }
-    bool ok = len > 0 && i + len <= n;
-    for (std::size_t k = 1; ok && k < len; ++k) {
-      const unsigned char b = s[i + k];
-      ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
-    }
-    if (!ok) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(c));
-      std::string msg = source;
-      msg.append(":").append(std::to_string(line)).append(":").append(std::to_string(i - line_start + 1));
-      msg.append(c == 0 ? ": a NUL byte: a URDF file is UTF-8 text"
-                        : std::string(": byte ") + hex + " is not valid UTF-8: a URDF file is UTF-8 text");
-      throw ConfigError(msg);
-    }
-    if (c == '\n') {
-      ++line;
-      line_start = i + 1;
-    }
-    i += len;
-  }
-}
-
-class Validator {
- public:
-  explicit Validator(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const TiXmlNode* node, const std::string& what) const {
-    std::string where = source_;
-    if (node != nullptr && node->Row() > 0) where += ":" + std::to_string(node->Row());
-    throw ConfigError(where + ": " + what);
-  }
-
-  // Reads an attribute of n finite numbers; `context` names the element for messages.
-  std::vector<double> numbers(const TiXmlElement* e, const char* attr, std::size_t n,
-                              const std::string& context) const {
-    const char* raw = e->Attribute(attr);
-    if (raw == nullptr) return {};
-    const std::vector<std::string> toks = splitWhitespace(raw);
-    if (toks.size() != n)
-      fail(e, context + ": attribute " + attr + "=\"" + raw + "\" must hold " + std::to_string(n) +
-                  " number" + (n == 1 ? "" : "s") + ", found " + std::to_string(toks.size()));
-    std::vector<double> v(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!parseDouble(toks[i], v[i]))
-        fail(e, context + ": attribute " + attr + ": '" + toks[i] + "' is not a number");
-      if (!std::isfinite(v[i]))
-        fail(e, context + ": attribute " + attr + ": '" + toks[i] + "' is not finite");
-    }
-    return v;
-  }
-
- private:
-  std::string source_;
-};
-
-struct JointRecord {
-  const TiXmlElement* element = nullptr;
-  std::string name, type, parent, child;
-};
 
 // urdfdom reports its parse errors through console_bridge; capture them for our message.
 class CapturingHandler : public console_bridge::OutputHandler {
@@ -140,105 +38,6 @@ class CapturingHandler : public console_bridge::OutputHandler {
 
 std::mutex urdfdom_mutex;  // console_bridge's handler is process-global
 
-// Validates the document structurally, with line numbers, before urdfdom sees it.
-void validate(const TiXmlDocument& doc, const std::string& source) {
-  Validator v(source);
-  const TiXmlElement* robot = doc.RootElement();
-  if (robot == nullptr) v.fail(nullptr, "no XML element found");
-  if (std::string(robot->Value()) != "robot")
-    v.fail(robot, "root element is <" + std::string(robot->Value()) + ">, expected <robot>");
-  if (robot->Attribute("name") == nullptr) v.fail(robot, "<robot> has no name attribute");
-
-  std::map<std::string, const TiXmlElement*> links;
-  for (const TiXmlElement* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
-    const char* name = l->Attribute("name");
-    if (name == nullptr) v.fail(l, "<link> has no name attribute");
-    if (!links.emplace(name, l).second) v.fail(l, "link '" + std::string(name) + "' is defined twice");
-  }
-  if (links.empty()) v.fail(robot, "<robot> has no <link>");
-
-  std::vector<JointRecord> joints;
-  std::set<std::string> joint_names;
-  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
-    JointRecord r;
-    r.element = j;
-    const char* name = j->Attribute("name");
-    if (name == nullptr) v.fail(j, "<joint> has no name attribute");
-    r.name = name;
-    const std::string ctx = "joint '" + r.name + "'";
-    if (!joint_names.insert(r.name).second) v.fail(j, ctx + " is defined twice");
-    const char* type = j->Attribute("type");
-    if (type == nullptr) v.fail(j, ctx + " has no type attribute");
-    r.type = type;
-    if (r.type == "floating" || r.type == "planar")
-      v.fail(j, ctx + ": joint type '" + r.type + "' is not supported (revolute, continuous, prismatic, fixed)");
-    if (r.type != "revolute" && r.type != "continuous" && r.type != "prismatic" && r.type != "fixed")
-      v.fail(j, ctx + ": unknown joint type '" + r.type + "' (expected revolute, continuous, prismatic or fixed)");
-    const TiXmlElement* parent = j->FirstChildElement("parent");
-    if (parent == nullptr || parent->Attribute("link") == nullptr)
-      v.fail(j, ctx + " has no <parent link=\"...\"/>");
-    const TiXmlElement* child = j->FirstChildElement("child");
-    if (child == nullptr || child->Attribute("link") == nullptr)
-      v.fail(j, ctx + " has no <child link=\"...\"/>");
-    r.parent = parent->Attribute("link");
-    r.child = child->Attribute("link");
-    if (!links.count(r.parent)) v.fail(parent, ctx + ": parent link '" + r.parent + "' is not defined");
-    if (!links.count(r.child)) v.fail(child, ctx + ": child link '" + r.child + "' is not defined");
-    if (const TiXmlElement* o = j->FirstChildElement("origin")) {
-      v.numbers(o, "xyz", 3, ctx + " <origin>");
-      v.numbers(o, "rpy", 3, ctx + " <origin>");
-    }
-    const bool moving = r.type != "fixed";
-    if (const TiXmlElement* a = j->FirstChildElement("axis")) {
-      const auto xyz = v.numbers(a, "xyz", 3, ctx + " <axis>");
-      // urdfdom 3.0 makes an <axis> without xyz the zero vector (the URDF default is 1 0 0).
-      if (moving && xyz.empty()) v.fail(a, ctx + " <axis> has no xyz attribute");
-      if (moving && !xyz.empty() && std::hypot(xyz[0], xyz[1], xyz[2]) < 1e-12)
-        v.fail(a, ctx + " <axis>: the axis is zero");
-    }
-    const TiXmlElement* limit = j->FirstChildElement("limit");
-    if (limit != nullptr) {
-      const auto lo = v.numbers(limit, "lower", 1, ctx + " <limit>");
-      const auto hi = v.numbers(limit, "upper", 1, ctx + " <limit>");
-      const auto vel = v.numbers(limit, "velocity", 1, ctx + " <limit>");
-      v.numbers(limit, "effort", 1, ctx + " <limit>");
-      if (!lo.empty() && !hi.empty() && lo[0] > hi[0] && (r.type == "revolute" || r.type == "prismatic"))
-        v.fail(limit, ctx + " <limit>: lower " + std::to_string(lo[0]) + " is above upper " + std::to_string(hi[0]));
-      if (!vel.empty() && vel[0] <= 0.0) v.fail(limit, ctx + " <limit>: velocity must be positive");
-    } else if (r.type == "revolute" || r.type == "prismatic") {
-      v.fail(j, ctx + ": a " + r.type + " joint needs a <limit> element (URDF requires it)");
-    }
-    joints.push_back(r);
-  }
-
-  // Tree structure: every link has at most one parent joint, and no cycles.
-  std::map<std::string, const JointRecord*> parent_of;
-  for (const JointRecord& r : joints) {
-    auto [it, fresh] = parent_of.emplace(r.child, &r);
-    if (!fresh)
-      v.fail(r.element, "link '" + r.child + "' is the child of both joint '" + it->second->name + "' and joint '" +
-                            r.name + "': a kinematic loop (URDF describes trees)");
-  }
-  for (const auto& [link, _] : links) {
-    std::set<std::string> seen{link};
-    std::string cur = link;
-    while (parent_of.count(cur)) {
-      const JointRecord* j = parent_of.at(cur);
-      cur = j->parent;
-      if (!seen.insert(cur).second)
-        v.fail(j->element, "joint '" + j->name + "' closes a kinematic loop through link '" + cur + "'");
-    }
-  }
-  std::vector<std::string> roots;
-  for (const auto& [link, _] : links)
-    if (!parent_of.count(link)) roots.push_back(link);
-  if (roots.size() != 1) {
-    std::string list;
-    for (const auto& r : roots) list += (list.empty() ? "" : ", ") + r;
-    v.fail(robot, "the links form " + std::to_string(roots.size()) + " trees, expected one (roots: " + list + ")");
-  }
-}
-
 Pose toPose(const urdf::Pose& p) {
   Pose X;
   X.p = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
@@ -246,19 +45,133 @@ Pose toPose(const urdf::Pose& p) {
   return X;
 }
 
+// --- the chosen chain ----------------------------------------------------------------------
+
+std::string num(double v) {
+  char b[32];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
+}
+
+// What the chain needs of its joints: 1-DOF or fixed joints, a direction for each axis, limits
+// in order, and each mimic following a joint coordinate of the chain (through other mimics,
+// composed: q = a1 (a2 q_m + b2) + b1). Returns each chain joint's coupling, base to tip
+// (master -1: an independent joint coordinate). Errors name the file, the line and the element.
+std::vector<JointCoupling> checkChain(const std::vector<const JointRecord*>& on_chain, const JointRecords& records, const Validator& v,
+                       const std::string& span) {
+  std::map<std::string, int> coordinate;  // the independent joint coordinates, base to tip
+  for (const JointRecord* r : on_chain) {
+    const std::string ctx = "joint '" + r->name + "'";
+    if (r->type == "floating" || r->type == "planar")
+      v.fail(r->element, ctx + " is " + r->type + " and lies on the chain " + span +
+                             ": the chain's joints must be revolute, continuous, prismatic or fixed (choose a base link below it)");
+    if (!r->moving()) continue;
+    if (r->axis != nullptr) {
+      // urdfdom 3.0 makes an <axis> without xyz the zero vector (the URDF default is 1 0 0).
+      const auto xyz = v.numbers(r->axis, "xyz", 3, ctx + " <axis>");
+      if (xyz.empty()) v.fail(r->axis, ctx + " <axis> has no xyz attribute");
+      if (std::hypot(xyz[0], xyz[1], xyz[2]) < 1e-12) v.fail(r->axis, ctx + " <axis>: the axis is zero");
+    }
+    if (r->limit != nullptr && r->type != "continuous") {
+      const auto lo = v.numbers(r->limit, "lower", 1, ctx + " <limit>");
+      const auto hi = v.numbers(r->limit, "upper", 1, ctx + " <limit>");
+      if (!lo.empty() && !hi.empty() && lo[0] > hi[0])
+        v.fail(r->limit, ctx + " <limit>: lower " + std::to_string(lo[0]) + " is above upper " + std::to_string(hi[0]));
+    }
+    if (r->mimic == nullptr) coordinate.emplace(r->name, static_cast<int>(coordinate.size()));
+  }
+  std::vector<JointCoupling> out;
+  for (const JointRecord* r : on_chain) {
+    JointCoupling c;
+    c.joint = r->name;
+    if (r->moving() && r->mimic != nullptr) {
+      const std::string ctx = "joint '" + r->name + "' <mimic>";
+      std::vector<std::string> trail{r->name};
+      const JointRecord* cur = r;
+      while (cur->mimic != nullptr) {
+        const auto it = records.find(cur->master);
+        if (it == records.end())
+          v.fail(cur->mimic, "joint '" + cur->name + "' <mimic>: the joint it follows, '" + cur->master + "', is not defined");
+        c.offset += c.multiplier * cur->offset;
+        c.multiplier *= cur->multiplier;
+        cur = &it->second;
+        if (std::find(trail.begin(), trail.end(), cur->name) != trail.end()) {
+          std::string cycle;
+          for (const auto& t : trail) cycle += t + " -> ";
+          v.fail(r->mimic, ctx + ": the mimic joints form a cycle (" + cycle + cur->name + ")");
+        }
+        trail.push_back(cur->name);
+      }
+      std::string via;
+      for (std::size_t i = 1; i + 1 < trail.size(); ++i) via += (via.empty() ? " (through " : ", ") + trail[i];
+      if (!via.empty()) via += ")";
+      if (!cur->moving())
+        v.fail(r->mimic, ctx + ": it follows joint '" + cur->name + "'" + via + ", a " + cur->type +
+                             " joint: a mimic follows a revolute, continuous or prismatic joint");
+      const auto m = coordinate.find(cur->name);
+      if (m == coordinate.end())
+        v.fail(r->mimic, ctx + ": it follows joint '" + cur->name + "'" + via + ", which is not on the chain " + span +
+                             ": a mimic joint on the chain must follow a joint of the chain");
+      c.master = m->second;
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+JointLimits limitsOf(const urdf::Joint& j) {
+  JointLimits l;
+  if (!j.limits) return l;
+  if (j.type != urdf::Joint::CONTINUOUS) {
+    l.lower = j.limits->lower;
+    l.upper = j.limits->upper;
+    l.bounded = true;
+  }
+  if (j.limits->velocity > 0) l.velocity = j.limits->velocity;  // 0 (common in real files): no limit given
+  return l;
+}
+
+// A mimic q = a q_m + b within [lo, hi] with speed <= v bounds its master: q_m within
+// [(lo - b)/a, (hi - b)/a] (ends swapped for a < 0) and |qdot_m| <= v/|a|, intersected with
+// the master's own. With a = 0 the mimic is constant: b must lie within [lo, hi].
+void foldMimicLimits(const JointRecord& r, const urdf::Joint& j, const JointCoupling& c, RobotJoint& master,
+                     const Validator& v) {
+  const JointLimits mine = limitsOf(j);
+  const std::string ctx = "joint '" + r.name + "' <mimic>";
+  const double a = c.multiplier, b = c.offset;
+  if (mine.bounded && a == 0.0 && (b < mine.lower || b > mine.upper))
+    v.fail(r.mimic, ctx + ": with multiplier 0 it stays at " + num(b) + ", outside its limits [" + num(mine.lower) + ", " +
+                        num(mine.upper) + "]");
+  if (a == 0.0) return;
+  if (mine.bounded) {
+    double lo = (mine.lower - b) / a, hi = (mine.upper - b) / a;
+    if (a < 0) std::swap(lo, hi);
+    JointLimits& l = master.limits;
+    const JointLimits before = l;
+    l.lower = l.bounded ? std::max(l.lower, lo) : lo;
+    l.upper = l.bounded ? std::min(l.upper, hi) : hi;
+    l.bounded = true;
+    if (l.lower > l.upper)
+      v.fail(r.mimic, ctx + ": its limits [" + num(mine.lower) + ", " + num(mine.upper) + "] need joint '" + master.name +
+                          "' within [" + num(lo) + ", " + num(hi) + "], outside its own limits [" +
+                          num(before.lower) + ", " + num(before.upper) + "]");
+  }
+  if (hasVelocityLimit(mine)) master.limits.velocity = std::min(master.limits.velocity, mine.velocity / std::abs(a));
+}
+
 }  // namespace
 
 Robot parseUrdf(const std::string& xml, const std::string& source, const std::string& base_link_in,
                 const std::string& tip_link_in) {
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) throw ConfigError(source + ": the file is empty");
-  checkUtf8Text(xml, source);
+  urdf_detail::checkUtf8Text(xml, source);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
     throw ConfigError(source + ":" + std::to_string(doc.ErrorRow()) + ":" + std::to_string(doc.ErrorCol()) +
                       ": malformed XML: " + doc.ErrorDesc());
   }
-  validate(doc, source);
+  const JointRecords records = urdf_detail::validate(doc, source);
 
   urdf::ModelInterfaceSharedPtr model;
   {
@@ -295,38 +208,50 @@ Robot parseUrdf(const std::string& xml, const std::string& source, const std::st
     l = model->getLink(l->parent_joint->parent_link_name);
   }
 
+  std::vector<const JointRecord*> on_chain;  // base to tip
+  for (auto it = path.rbegin(); it != path.rend(); ++it) on_chain.push_back(&records.at((*it)->name));
+  const std::vector<JointCoupling> coupling = checkChain(on_chain, records, Validator(source), "from '" + base_link + "' to '" + tip_link + "'");
+
   PrimitiveChain chain;
   std::vector<std::string> seg_joint, seg_link;
   std::vector<RobotJoint> joints;
-  for (auto it = path.rbegin(); it != path.rend(); ++it) {
-    const urdf::Joint& j = **it;
+  std::vector<JointCoupling> couplings;
+  for (std::size_t k = 0; k < on_chain.size(); ++k) {
+    const JointRecord& r = *on_chain[k];
+    const urdf::Joint& j = *path[path.size() - 1 - k];
     const Pose X = toPose(j.parent_to_joint_origin_transform);
     const Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
     if (j.type == urdf::Joint::FIXED) {
       chain.addFixed(X);
     } else {
-      RobotJoint rj;
-      rj.name = j.name;
-      rj.type = j.type == urdf::Joint::PRISMATIC ? MotionType::Prismatic : MotionType::Revolute;
-      if (j.limits) {
-        if (j.type != urdf::Joint::CONTINUOUS) {
-          rj.limits.lower = j.limits->lower;
-          rj.limits.upper = j.limits->upper;
-          rj.limits.bounded = true;
-        }
-        if (j.limits->velocity > 0) rj.limits.velocity = j.limits->velocity;
-      }
       if (!axis.allFinite() || axis.norm() < 1e-12)  // e.g. what urdfdom made of an odd <axis>
         throw ConfigError(source + ": joint '" + j.name + "': the axis (" + std::to_string(axis.x()) + ", " +
                           std::to_string(axis.y()) + ", " + std::to_string(axis.z()) + ") is not a direction");
-      chain.addMotion(X, rj.type, axis, static_cast<int>(joints.size()));
-      joints.push_back(rj);
+      const MotionType type = j.type == urdf::Joint::PRISMATIC ? MotionType::Prismatic : MotionType::Revolute;
+      const JointCoupling& c = coupling[k];
+      if (c.master < 0) {
+        RobotJoint rj;
+        rj.name = j.name;
+        rj.type = type;
+        rj.limits = limitsOf(j);
+        rj.source = source + ":" + std::to_string(r.element->Row());
+        chain.addMotion(X, type, axis, static_cast<int>(joints.size()));
+        joints.push_back(rj);
+      } else {
+        chain.addCoupledMotion(X, type, axis, c.master, c.multiplier, c.offset);
+        couplings.push_back(c);
+      }
     }
     seg_joint.push_back(j.name);
     seg_link.push_back(j.child_link_name);
   }
+  // A mimic's limits bound its master (urdf_loader.hpp), checked once every master exists.
+  for (std::size_t k = 0; k < on_chain.size(); ++k)
+    if (coupling[k].master >= 0)
+      foldMimicLimits(*on_chain[k], *path[path.size() - 1 - k], coupling[k],
+                      joints[static_cast<std::size_t>(coupling[k].master)], Validator(source));
   return Robot(model->getName(), base_link, std::move(chain), std::move(seg_joint), std::move(seg_link),
-               std::move(joints));
+               std::move(joints), std::move(couplings));
 }
 
 Robot loadUrdf(const std::string& path, const std::string& base_link, const std::string& tip_link) {

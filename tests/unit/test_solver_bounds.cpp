@@ -263,7 +263,9 @@ TEST(SolverBounds, ABoxOffZeroStillHoldsAndAClipIsReported) {
     const SolveReport r = s.solve(p.A, p.b, nullptr, p.lo, p.hi, qdot);
     ASSERT_NE(r.status, SolverStatus::Failed);
     ASSERT_TRUE(((qdot - p.lo).array() >= -1e-12).all() && ((p.hi - qdot).array() >= -1e-12).all()) << trial;
-    if (r.clipped) EXPECT_EQ(r.status, SolverStatus::Degraded);
+    if (r.clipped) {
+      EXPECT_EQ(r.status, SolverStatus::Degraded);
+    }
     clipped += r.clipped;
   }
   std::printf("boxes off zero: %d problems with one, %d solves clipped\n", off, clipped);
