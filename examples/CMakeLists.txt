@@ -73,3 +73,14 @@ itasc_example(fault_unreachable)
 check(fault_unreachable log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
 check(fault_unreachable summary ${CHECKS}/check_summary.py . status_counts.damped>=1 status_counts.task_scaled>=1
       status_counts.joint_limited>=1 status_counts.loop_failed>=1)
+
+# --- issue: real robots (joint limits and velocity limits inside the solver) ---------------
+itasc_example(joint_limits)
+check(joint_limits bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DIR}/models/puma560_narrow_joint4.urdf
+      --after 1 --served xa,ya,xb,alphab --max-error 2e-5)
+check(joint_limits summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.joint_limited>=1000
+      status_counts.task_scaled==0)
+itasc_example(joint_limits_slow)
+check(joint_limits_slow bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DIR}/models/puma560_narrow_joint4.urdf
+      --velocity-factor 0.12 --require-scaled)
+check(joint_limits_slow summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.task_scaled>=100)
