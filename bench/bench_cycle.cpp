@@ -8,6 +8,7 @@
 // restart both stacks from the first recorded state, outside the timing, every kStates cycles.
 //
 //   Cycle          the whole cycle (q, z) -> qdot, estimate updated
+//   Cycle_ukf      itasc's cycle with estimator.type ukf (itasc only)
 //   Kinematics     robot FK + Jacobians, loop poses, J_q, J_u, J_vkc and M = J_vkc^-1 [J_q J_u]
 //                  per VKC, at fixed (chi_u, chi_f) (itasc: loopPoses + loopJacobians)
 //   Solve          qdot from A, b (itasc: VelocitySolver::solve; peer: JacobiSVD pseudoinverse)
@@ -26,6 +27,7 @@ constexpr int kStates = 500;
 struct Fig3 {
   TaskFile shipped;
   Task plain;
+  Task plain_ukf;  // plain with estimator.type ukf
   std::vector<CycleState> states;
   std::vector<LinearizedMeasurements> lin;  // itasc's linearisation at each state
   std::vector<Eigen::MatrixXd> A;           // A and b of itasc's cycle at each state
@@ -38,6 +40,8 @@ const Fig3& fig3() {
     Fig3 d;
     d.shipped = loadTaskFile(std::string(ITASC_SOURCE_DIR) + "/examples/fig3_plane_barrel.yaml");
     d.plain = plainEkfTask(d.shipped.task);
+    d.plain_ukf = d.plain;
+    d.plain_ukf.estimator.type = EstimatorOptions::Type::Ukf;
     d.states = recordStates(d.shipped, 2.0, kStates, 1);
     auto c = itascControllerAt(d.plain, d.states[0]);
     Eigen::VectorXd qdot(d.plain.numJoints());
@@ -77,6 +81,30 @@ void BM_itasc_Cycle(benchmark::State& state) {
   sink("BM_itasc_Cycle", sum);
 }
 BENCHMARK(BM_itasc_Cycle);
+
+/// The same cycle with the unscented Kalman filter (estimator.type ukf, default sigma points:
+/// 2n = 10 evaluations of the readings through both loops besides the mean's).
+void BM_itasc_Cycle_ukf(benchmark::State& state) {
+  const Fig3& f = fig3();
+  auto c = itascControllerAt(f.plain_ukf, f.states[0]);
+  Eigen::VectorXd qdot(f.plain_ukf.numJoints());
+  std::size_t i = 0;
+  double sum = 0;
+  for (auto _ : state) {
+    if (i == kStates) {
+      state.PauseTiming();
+      c = itascControllerAt(f.plain_ukf, f.states[0]);
+      i = 0;
+      state.ResumeTiming();
+    }
+    const CycleState& s = f.states[i++];
+    (void)c->step(s.t, s.q, s.z, qdot);
+    sum += qdot[0] + c->estimator()->mean()[0];
+    benchmark::ClobberMemory();
+  }
+  sink("BM_itasc_Cycle_ukf", sum);
+}
+BENCHMARK(BM_itasc_Cycle_ukf);
 
 void BM_peer_Cycle(benchmark::State& state) {
   const Fig3& f = fig3();

@@ -48,6 +48,12 @@ check(fig3_plane_barrel estimates ${CHECKS}/check_estimates.py . --from 8 --leng
 check(fig3_plane_barrel spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
 check(fig3_plane_barrel summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
 
+# fig3 with the unscented Kalman filter (estimator.type ukf): the same expectations.
+itasc_example(fig3_plane_barrel_ukf)
+check(fig3_plane_barrel_ukf estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})
+check(fig3_plane_barrel_ukf spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
+check(fig3_plane_barrel_ukf summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
+
 itasc_example(fig3_plane_barrel_no_fading)
 check(fig3_plane_barrel_no_fading estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 1e-3 --angle-tol-deg 0.1 ${PLANE_ANGLES})
 check(fig3_plane_barrel_no_fading spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})

@@ -13,6 +13,8 @@ add_library(itasc
   solver/velocity_solver.cpp
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp
+  estimation/unscented_kalman_filter.cpp
+  estimation/make_estimator.cpp
   task/measurement_model.cpp
   runtime/loop_set.cpp
   runtime/estimation_stage.cpp

@@ -134,6 +134,7 @@ int runBatch(const BatchArgs& a) {
   o.runs = a.runs;
   o.seed = a.seed;
   o.jobs = a.jobs;
+  o.prior_scale = a.prior_scale;
   const auto t0 = std::chrono::steady_clock::now();
   const BatchResult r = itasc::runBatch(tf, o);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -152,9 +153,13 @@ int runBatch(const BatchArgs& a) {
   std::printf("itasc: %d runs of '%s' (seeds %llu..%llu) in %.1f s: success rate %.1f%%", a.runs, tf.task.name.c_str(),
               static_cast<unsigned long long>(a.seed), static_cast<unsigned long long>(a.seed + static_cast<std::uint64_t>(a.runs) - 1),
               secs, 100.0 * r.success_rate);
+  std::printf(", ended held %.1f%%", 100.0 * r.ended_held_rate);
+  if (a.prior_scale != 1.0) std::printf(", prior scale %g", a.prior_scale);
+  std::printf(", initial estimates redrawn %ld (%.1f%% of the draws)", r.initial_redraws, 100.0 * r.redraw_rate);
   if (!r.mean_nees.empty())
-    std::printf(", average NEES in its 95%% band [%.3g, %.3g] at %.1f%% of the cycles after 1 s", r.nees_band_low,
-                r.nees_band_high, 100.0 * r.nees_fraction_in_band);
+    std::printf(", median over runs of the run's NEES median after 1 s %.3g (p90 %.3g)"
+                ", average NEES in its 95%% band [%.3g, %.3g] at %.1f%% of the cycles after 1 s",
+                r.nees_median, r.nees_median_p90, r.nees_band_low, r.nees_band_high, 100.0 * r.nees_fraction_in_band);
   std::printf("\nitasc: %s/runs.jsonl, %s/aggregate.json\n", a.out.c_str(), a.out.c_str());
   return 0;
 }

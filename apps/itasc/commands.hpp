@@ -23,6 +23,7 @@ struct BatchArgs {
   std::uint64_t seed = 1;
   int jobs = 0;
   std::optional<double> duration;
+  double prior_scale = 1.0;
 };
 
 int runDescribe(const DescribeArgs& a);

@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
   batch->add_option("--out", ba.out, "output directory")->required();
   batch->add_option("--jobs", ba.jobs, "parallel jobs (default: all cores)");
   batch->add_option("--duration", ba.duration, "simulated time in s (overrides simulation.duration)");
+  batch->add_option("--prior-scale", ba.prior_scale,
+                    "multiply the prior sigma of every estimated coordinate by this factor before drawing the initial "
+                    "estimates (default 1)");
 
   try {
     app.parse(argc, argv);

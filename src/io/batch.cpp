@@ -40,7 +40,9 @@ double chiSquareQuantile(double p, double k) {
   return k * w * w * w;
 }
 
-int drawInitialEstimate(Simulator& sim, std::uint64_t seed) {
+int drawInitialEstimate(Simulator& sim, std::uint64_t seed, double prior_scale) {
+  if (!(prior_scale > 0) || !std::isfinite(prior_scale))
+    throw ConfigError("--prior-scale " + std::to_string(prior_scale) + ": must be a positive, finite factor");
   const Task& t = sim.task();
   const auto& est = sim.controller().estimatedIndices();
   if (est.empty()) return 0;
@@ -51,7 +53,7 @@ int drawInitialEstimate(Simulator& sim, std::uint64_t seed) {
   constexpr int kMaxDraws = 1000;
   for (int draw = 0; draw < kMaxDraws; ++draw) {
     for (std::size_t k = 0; k < est.size(); ++k) {
-      const double s = t.uncertainty[static_cast<std::size_t>(est[k])].sigma;
+      const double s = prior_scale * t.uncertainty[static_cast<std::size_t>(est[k])].sigma;
       mean[static_cast<Eigen::Index>(k)] = sim.trueChiu()[est[k]] + s * g(rng);
       P(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)) = s * s;
     }
@@ -64,6 +66,8 @@ int drawInitialEstimate(Simulator& sim, std::uint64_t seed) {
 
 BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
   if (o.runs < 1) throw ConfigError("batch: --runs must be at least 1");
+  if (!(o.prior_scale > 0) || !std::isfinite(o.prior_scale))
+    throw ConfigError("batch: --prior-scale must be a positive, finite factor");
   const int jobs = std::max(1, std::min(o.runs, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency())));
   const auto est = tf.task.estimatedIndices();
   // Configuration errors surface here, before any thread starts.
@@ -75,6 +79,8 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
     bool converged = false;
     double convergence_time = std::nan("");
     int redraws = 0;
+    double held_s = 0.0;                 // time with the robot held (failed cycles)
+    double nees_median = std::nan("");  // the run's NEES median after the transient
   };
   std::vector<Outcome> out(static_cast<std::size_t>(o.runs));
   std::atomic<int> next{0};
@@ -86,7 +92,7 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
         SimulationOptions so = tf.simulation;
         so.seed = o.seed + static_cast<std::uint64_t>(i);
         Simulator sim(tf.task, so);
-        const int redraws = o.draw_initial_estimates && !est.empty() ? drawInitialEstimate(sim, so.seed) : 0;
+        const int redraws = o.draw_initial_estimates && !est.empty() ? drawInitialEstimate(sim, so.seed, o.prior_scale) : 0;
         RunLog log(sim, "", false);
         sim.run([&](const StepRecord& r) { log.record(r); });
         Outcome& res = out[static_cast<std::size_t>(i)];
@@ -95,6 +101,9 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
         j["initial_estimate_redraws"] = redraws;
         res.summary = j.dump();
         res.redraws = redraws;
+        res.held_s = j["status_counts"]["failed"].get<double>() * so.dt;
+        if (j.contains("nees") && j["nees"]["median_after_transient"].is_number())
+          res.nees_median = j["nees"]["median_after_transient"].get<double>();
         res.nees = log.neesHistory();
         res.converged = log.allConverged();
         res.convergence_time = log.convergenceTime();
@@ -110,15 +119,26 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
   if (!error.empty()) throw ConfigError("batch: " + error);
 
   BatchResult r;
-  std::vector<double> times;
-  int ok = 0;
+  std::vector<double> times, nees_medians;
+  int ok = 0, held = 0;
   for (const auto& x : out) {
     r.run_summaries.push_back(x.summary);
     ok += x.converged;
+    held += x.held_s > 1.0;
     r.initial_redraws += x.redraws;
     if (std::isfinite(x.convergence_time)) times.push_back(x.convergence_time);
+    if (std::isfinite(x.nees_median)) nees_medians.push_back(x.nees_median);
   }
   r.success_rate = static_cast<double>(ok) / o.runs;
+  r.ended_held_rate = static_cast<double>(held) / o.runs;
+  r.redraw_rate = static_cast<double>(r.initial_redraws) / static_cast<double>(r.initial_redraws + o.runs);
+  std::sort(nees_medians.begin(), nees_medians.end());
+  auto quantile = [](const std::vector<double>& v, double p) {
+    if (v.empty()) return std::nan("");
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5))];
+  };
+  r.nees_median = quantile(nees_medians, 0.5);
+  r.nees_median_p90 = quantile(nees_medians, 0.9);
   std::sort(times.begin(), times.end());
   auto pct = [&](double p) {
     if (times.empty()) return std::nan("");
@@ -129,7 +149,11 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
   agg["runs"] = o.runs;
   agg["first_seed"] = o.seed;
   agg["initial_estimates_drawn_from_prior"] = o.draw_initial_estimates;
+  agg["prior_scale"] = o.prior_scale;
   agg["initial_estimate_redraws"] = r.initial_redraws;
+  agg["initial_estimate_redraw_rate"] = r.redraw_rate;
+  agg["ended_held_rate"] = r.ended_held_rate;
+  agg["ended_held_definition"] = "the robot held (a failed cycle: loop failure or watchdog) for more than 1 s in all";
   agg["initial_estimate_rule"] =
       "drawn from the prior around the truth; a draw without a physical solution at q0 (a loop that does not close, "
       "a laser spot behind its laser) is redrawn";
@@ -161,6 +185,8 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
       series.push_back({static_cast<double>(k) * tf.simulation.dt, r.mean_nees[k]});
     agg["nees_average_every_0.1s"] = series;
     agg["nees"] = {{"dimension", est.size()},
+                   {"median_over_runs_of_run_median_after_1s", r.nees_median},
+                   {"p90_over_runs_of_run_median_after_1s", r.nees_median_p90},
                    {"band_95_of_average", {r.nees_band_low, r.nees_band_high}},
                    {"fraction_of_cycles_in_band_after_1s", r.nees_fraction_in_band},
                    {"average_after_1s", mean}};

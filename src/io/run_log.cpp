@@ -111,6 +111,8 @@ void RunLog::record(const StepRecord& r) {
   est_gated_ += r.status.estimator.gated;
   est_rejected_ += r.status.estimator.update_rejected;
   est_lockouts_ += r.status.estimator.lockout_recoveries;
+  est_spread_reductions_ += r.status.estimator.spread_reductions;
+  est_sigma_failed_ += r.status.estimator.sigma_points_failed;
   step_times_.push_back(r.step_seconds);
 
   for (int i = 0; i < t.numConstraints(); ++i) {
@@ -271,6 +273,11 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
     j["observability_warnings"] = warnings_;
     j["measurements"] = {{"used", est_used_}, {"skipped", est_skipped_}, {"gated", est_gated_},
                          {"updates_rejected", est_rejected_}, {"gate_lockout_recoveries", est_lockouts_}};
+    j["estimator_type"] = ctl.estimator()->name();
+    if (t.estimator.type == EstimatorOptions::Type::Ukf) {
+      j["measurements"]["sigma_point_spread_reductions"] = est_spread_reductions_;
+      j["measurements"]["sigma_point_sets_failed"] = est_sigma_failed_;
+    }
   }
   json st;
   st["median_us"] = percentile(step_times_, 0.5) * 1e6;

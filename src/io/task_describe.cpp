@@ -85,14 +85,21 @@ std::string describeTask(const TaskFile& tf) {
   o << "consistency: max_iterations " << c.max_iterations << ", tolerance " << fmt("%.3g", c.tolerance)
     << ", singular_rcond " << fmt("%.3g", c.singular_rcond) << ", degraded_rcond " << fmt("%.3g", c.degraded_rcond)
     << (c.closed_form ? ", laser loops in closed form" : ", laser loops by Gauss-Newton") << "\n";
-  o << "estimator: extended Kalman filter, gate " << fmt("%.6g", t.estimator.gate) << " (nu^2/S), lockout "
-    << t.estimator.lockout << " readings, iterations " << t.estimator.iterations << ", fading_period "
-    << fmt("%.6g", t.estimator.fading_period) << " s, min_variance " << fmt("%.3g", t.estimator.min_variance)
-    << ", second_order "
-    << (t.estimator.second_order == EstimatorOptions::SecondOrder::Auto ? "auto"
-        : t.estimator.second_order == EstimatorOptions::SecondOrder::On ? "on" : "off")
-    << " (threshold " << fmt("%.3g", t.estimator.second_order_threshold) << ", recheck every "
-    << t.estimator.second_order_recheck << " cycles)\n";
+  const auto& e = t.estimator;
+  if (e.type == EstimatorOptions::Type::Ukf)
+    o << "estimator: type ukf (unscented Kalman filter, scaled sigma points: ukf_alpha " << fmt("%.6g", e.ukf_alpha)
+      << ", ukf_beta " << fmt("%.6g", e.ukf_beta) << ", ukf_kappa " << fmt("%.6g", e.ukf_kappa) << ", ukf_retries "
+      << e.ukf_retries << "), gate " << fmt("%.6g", e.gate) << " (nu^2/S), lockout " << e.lockout
+      << " readings, fading_period " << fmt("%.6g", e.fading_period) << " s, min_variance "
+      << fmt("%.3g", e.min_variance) << "\n";
+  else
+    o << "estimator: type ekf (extended Kalman filter), gate " << fmt("%.6g", e.gate) << " (nu^2/S), lockout "
+      << e.lockout << " readings, iterations " << e.iterations << ", fading_period " << fmt("%.6g", e.fading_period)
+      << " s, min_variance " << fmt("%.3g", e.min_variance) << ", second_order "
+      << (e.second_order == EstimatorOptions::SecondOrder::Auto ? "auto"
+          : e.second_order == EstimatorOptions::SecondOrder::On ? "on" : "off")
+      << " (threshold " << fmt("%.3g", e.second_order_threshold) << ", recheck every " << e.second_order_recheck
+      << " cycles)\n";
   o << "runtime: watchdog_timeout " << fmt("%.6g", t.runtime.watchdog_timeout) << " s"
     << (t.runtime.watchdog_timeout > 0 ? "" : " (off)") << ", limit_joint_positions "
     << (t.runtime.limit_joint_positions ? "on" : "off") << "\n";

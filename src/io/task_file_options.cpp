@@ -28,9 +28,34 @@ void parseConsistency(const Node& c, ConsistencyOptions& o) {
 }
 
 void parseEstimator(const Node& e, Task& task) {
-  e.allowKeys({"gate", "fading_period", "second_order", "second_order_threshold", "second_order_recheck", "iterations",
-               "lockout", "observability_window", "observability_check", "observability_threshold", "startup_batch",
-               "startup_batch_per_cycle"});
+  e.allowKeys({"type", "gate", "fading_period", "second_order", "second_order_threshold", "second_order_recheck",
+               "iterations", "lockout", "observability_window", "observability_check", "observability_threshold",
+               "startup_batch", "startup_batch_per_cycle", "ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries"});
+  using Type = EstimatorOptions::Type;
+  if (e.has("type")) {
+    const std::string type = e["type"].toString();
+    if (type == "ekf") task.estimator.type = Type::Ekf;
+    else if (type == "ukf") task.estimator.type = Type::Ukf;
+    else e["type"].fail("unknown estimator type '" + type + "' (ekf, ukf)");
+  }
+  // Keys of one estimator given to the other are refused, not silently ignored.
+  const char* ekf_only[] = {"second_order", "second_order_threshold", "second_order_recheck", "iterations"};
+  const char* ukf_only[] = {"ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries"};
+  if (task.estimator.type == Type::Ukf) {
+    for (const char* k : ekf_only)
+      if (e.has(k)) e[k].fail("applies to estimator type ekf only (this estimator is ukf)");
+  } else {
+    for (const char* k : ukf_only)
+      if (e.has(k)) e[k].fail("applies to estimator type ukf only (set estimator.type: ukf)");
+  }
+  if (e.has("ukf_alpha")) {
+    const double a = e["ukf_alpha"].toDouble();
+    if (!(a > 0 && a <= 1)) e["ukf_alpha"].fail("must be in (0, 1], got " + Node::fmt(a));
+    task.estimator.ukf_alpha = a;
+  }
+  task.estimator.ukf_beta = e.nonNegative("ukf_beta", task.estimator.ukf_beta);
+  task.estimator.ukf_kappa = e.nonNegative("ukf_kappa", task.estimator.ukf_kappa);
+  task.estimator.ukf_retries = e.intIn("ukf_retries", task.estimator.ukf_retries, 0, 20, "must be from 0 to 20 retries");
   task.estimator.observability_window = e.positive("observability_window", task.estimator.observability_window);
   task.estimator.observability_threshold = e.positive("observability_threshold", task.estimator.observability_threshold);
   task.estimator.observability_check = e.intIn("observability_check", task.estimator.observability_check,

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "itasc/error.hpp"
+#include "itasc/estimation/make_estimator.hpp"
 
 namespace itasc {
 
@@ -27,10 +28,12 @@ EstimationStage::EstimationStage(const Task& task, LoopSet& loops)
     x_vel_[k] = u.model == UncertaintyModel::Velocity ? u.velocity : 0.0;
   }
   try {
-    estimator_ = std::make_unique<ExtendedKalmanFilter>(mean, P, fading, noise, nz, task_.estimator);
+    estimator_ = makeEstimator(mean, P, fading, noise, nz, task_.estimator);
   } catch (const std::invalid_argument& e) {
     throw ConfigError("task '" + task_.name + "': estimator: " + e.what());
   }
+  sigma_points_ = task_.estimator.type == EstimatorOptions::Type::Ukf;
+  chif_at_mean_.assign(static_cast<std::size_t>(task_.numFeatures()), Vector6::Zero());
   if (task_.estimator.startup_batch > 0) {  // validateTask checked startupBatchProblem
     batch_ = std::make_unique<StartupBatch>(task_, model_, task_.estimator.startup_batch,
                                             task_.estimator.startup_batch_per_cycle, task_.estimator.gate);
@@ -55,9 +58,21 @@ bool EstimationStage::linearize(const Eigen::VectorXd& x, bool second_order, Lin
   if (!fresh_) {
     const std::vector<int>& est = model_.estimated();
     for (std::size_t k = 0; k < est.size(); ++k) (*chiu_)[est[k]] = x[static_cast<Eigen::Index>(k)];
-    loops_.consistency(*robot_, *q_, *chiu_, *st_);
-    loops_.jacobians(*robot_, *st_, LoopParts::UncertaintyOnly);
-    if (isFailure(st_->worst_loop)) return false;
+    if (sigma_points_) {  // a sigma point: from the mean's chi_f, with its own status
+      probe_status_ = CycleStatus{};
+      const bool closed = loops_.closeFrom(chif_at_mean_, *robot_, *q_, *chiu_);
+      loops_.jacobians(*robot_, probe_status_, LoopParts::UncertaintyOnly);
+      if (!closed || isFailure(probe_status_.worst_loop)) {
+        probe_failed_ = true;
+        return false;
+      }
+    } else {
+      loops_.consistency(*robot_, *q_, *chiu_, *st_);
+      loops_.jacobians(*robot_, *st_, LoopParts::UncertaintyOnly);
+      if (isFailure(st_->worst_loop)) return false;
+    }
+  } else if (sigma_points_) {
+    for (std::size_t f = 0; f < chif_at_mean_.size(); ++f) chif_at_mean_[f] = loops_.loops()[f].chif;
   }
   fresh_ = false;
   model_.linearize(loops_.loops(), &out.zhat, out.H);
@@ -82,9 +97,12 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
   chiu_ = &chiu;
   st_ = &st;
   fresh_ = true;
+  probe_failed_ = false;
   st.estimator = estimator_->correct(*this, meas_);
   st.estimator.loop_failed = failed_before || isFailure(st.worst_loop);
   takeMean(chiu);
+  if (sigma_points_ && !fresh_ && (probe_failed_ || (batch_ && batch_->active())))
+    (void)loops_.closeFrom(chif_at_mean_, robot, q, chiu);  // the next consistency step starts there
   if (batch_ && batch_->active()) {  // the start-up batch: store this cycle, work on the pass
     batch_->record(q, meas_.z, meas_.valid, loops_.loops());
     if (batch_->work() && estimator_->restart(batch_->mean(), batch_->covariance())) {

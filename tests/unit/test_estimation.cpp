@@ -416,6 +416,55 @@ TEST(Batch, InfeasibleInitialEstimatesAreRedrawn) {
   }
 }
 
+// --prior-scale K: the draw's error and the filter's initial covariance scale with K. The same
+// seed draws from the same stream, so a run whose draws are feasible at K = 1 and K = 2 (no
+// redraw) starts from truth + 2 e instead of truth + e, with covariance 4 P.
+TEST(Batch, PriorScaleMultipliesTheDrawAndTheInitialCovariance) {
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  tf.simulation.duration = 0.01;
+  int compared = 0;
+  for (std::uint64_t seed = 1; seed <= 10 && compared < 3; ++seed) {
+    Simulator one(tf.task, tf.simulation), two(tf.task, tf.simulation);
+    if (drawInitialEstimate(one, seed, 1.0) != 0 || drawInitialEstimate(two, seed, 2.0) != 0) continue;
+    const std::vector<int>& est = one.controller().estimatedIndices();
+    for (std::size_t k = 0; k < est.size(); ++k) {
+      const Eigen::Index i = static_cast<Eigen::Index>(k);
+      const double e1 = one.controller().estimator()->mean()[i] - one.trueChiu()[est[k]];
+      const double e2 = two.controller().estimator()->mean()[i] - two.trueChiu()[est[k]];
+      EXPECT_NEAR(e2, 2.0 * e1, 1e-12) << "seed " << seed << " state " << k;
+    }
+    EXPECT_TRUE(matrixNear(two.controller().estimator()->covariance(), 4.0 * one.controller().estimator()->covariance(), 1e-15));
+    ++compared;
+  }
+  EXPECT_EQ(compared, 3);
+  Simulator sim(tf.task, tf.simulation);
+  EXPECT_THROW((void)drawInitialEstimate(sim, 1, 0.0), ConfigError);
+  EXPECT_THROW((void)drawInitialEstimate(sim, 1, std::nan("")), ConfigError);
+}
+
+// The batch reports the redraw rate beside the targets: redraws / (redraws + runs), which a
+// wider prior raises (at 5x the paper's errors most draws are infeasible).
+TEST(Batch, PriorScaleReportsTheRedrawRate) {
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  tf.simulation.duration = 0.01;
+  BatchOptions o;
+  o.runs = 20;
+  o.jobs = 1;
+  const BatchResult r1 = runBatch(tf, o);
+  o.prior_scale = 5.0;
+  const BatchResult r5 = runBatch(tf, o);
+  const nlohmann::json a5 = nlohmann::json::parse(r5.aggregate);
+  EXPECT_EQ(a5["prior_scale"].get<double>(), 5.0);
+  EXPECT_EQ(a5["initial_estimate_redraws"].get<long>(), r5.initial_redraws);
+  EXPECT_NEAR(a5["initial_estimate_redraw_rate"].get<double>(),
+              static_cast<double>(r5.initial_redraws) / static_cast<double>(r5.initial_redraws + o.runs), 1e-15);
+  EXPECT_GT(r5.redraw_rate, 0.3);
+  EXPECT_GT(r5.redraw_rate, r1.redraw_rate);
+  std::printf("redraw rate at prior scale 1: %.3f, at 5: %.3f (20 runs)\n", r1.redraw_rate, r5.redraw_rate);
+  o.prior_scale = -1.0;
+  EXPECT_THROW((void)runBatch(tf, o), ConfigError);
+}
+
 // Filter consistency (MATH.md "Estimation"): over seeded Monte-Carlo runs of fig3 without
 // fading, with initial estimates drawn from the prior, the normalised estimation errors have
 // unit RMS per coordinate and the average NEES matches its dimension. Run with the prior of

@@ -43,6 +43,10 @@ struct EstimatorReport {
   bool loop_failed = false;      ///< the consistency step failed before or after the update
   bool startup_batch = false;    ///< a start-up batch pass ended: its result replaced the estimate
   int lockout_recoveries = 0;    ///< readings accepted after gate lock-out, with P inflated
+  /// UKF: sigma-point sets redone with a smaller spread (a point's loop did not close), and
+  /// whether no set could be evaluated (the update skipped, its readings counted as skipped).
+  int spread_reductions = 0;
+  bool sigma_points_failed = false;
   /// Observability monitor: bit k set if state k takes part (|component| > 0.3) in a direction
   /// of the state space about which the readings of the last `observability_window` seconds
   /// carried no information (a laser kept still sees one combination only).
@@ -100,7 +104,14 @@ class Estimator {
   virtual const Eigen::MatrixXd& unseenDirections(int& count) const = 0;
   virtual const Eigen::VectorXd& mean() const = 0;
   virtual const Eigen::MatrixXd& covariance() const = 0;
+  /// Configuration time: restarts from another prior of the same size. Throws
+  /// std::invalid_argument if the mean is not finite or the covariance not positive definite.
   virtual void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) = 0;
+  /// The same in the cycle (no allocation, no exception): false, and the state kept, if the
+  /// covariance is not finite and positive definite or a size differs.
+  virtual bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) = 0;
+  /// "ekf", "ukf": the estimator.type that builds this estimator.
+  virtual const char* name() const = 0;
 };
 
 /// Extended Kalman filter with fading memory, Joseph-form update, gating and a
@@ -130,9 +141,8 @@ class ExtendedKalmanFilter final : public Estimator {
   const Eigen::VectorXd& mean() const override { return x_; }
   const Eigen::MatrixXd& covariance() const override { return P_; }
   void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
-  /// The same in the cycle (no allocation, no exception): false, and the state kept, if the
-  /// covariance is not finite and positive definite or a size differs.
-  bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance);
+  bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
+  const char* name() const override { return "ekf"; }
   const EstimatorOptions& options() const { return opt_; }
 
  private:

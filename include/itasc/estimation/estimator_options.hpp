@@ -5,6 +5,9 @@
 namespace itasc {
 
 struct EstimatorOptions {
+  /// Which estimator (estimation/make_estimator.hpp): the extended Kalman filter of the paper,
+  /// or the unscented Kalman filter (unscented_kalman_filter.hpp).
+  enum class Type { Ekf, Ukf } type = Type::Ekf;
   /// Mahalanobis gate on each scalar innovation: rejected if nu^2 / S > gate (default 16,
   /// i.e. 4 sigma; a consistent filter rejects 6e-5 of good readings).
   double gate = 16.0;
@@ -39,6 +42,19 @@ struct EstimatorOptions {
   /// `startup_batch_per_cycle` stored cycles per control cycle (bounded work).
   int startup_batch = 0;
   int startup_batch_per_cycle = 100;
+  /// Unscented Kalman filter (type Ukf): the scaled sigma points of Wan and van der Merwe,
+  /// spread sqrt(c) with c = ukf_alpha^2 (n + ukf_kappa), weights from (alpha, beta, kappa).
+  /// The defaults (1, 2, 0) give the cubature rule's points and mean weights plus the centre
+  /// point's covariance weight beta = 2 (docs/estimation.md). When a sigma point has no model
+  /// (its loop does not close), the whole set is redone with alpha halved, at most
+  /// `ukf_retries` times; then the update is skipped.
+  double ukf_alpha = 1.0;
+  double ukf_beta = 2.0;
+  double ukf_kappa = 0.0;
+  int ukf_retries = 3;
 };
+
+/// "ekf" or "ukf".
+inline const char* toString(EstimatorOptions::Type t) { return t == EstimatorOptions::Type::Ukf ? "ukf" : "ekf"; }
 
 }  // namespace itasc

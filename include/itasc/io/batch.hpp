@@ -3,8 +3,9 @@
 //
 // Run i uses seed S + i for every noise source of the simulation (laser noise, encoders) and,
 // from an independent stream of the same seed, draws the initial estimate of every estimated
-// coordinate from its prior: chi_u,0 = chi_u,true + e, e ~ N(0, diag(sigma^2)). Runs are
-// independent, so the results do not depend on the number of jobs.
+// coordinate from its prior: chi_u,0 = chi_u,true + e, e ~ N(0, diag((K sigma)^2)), where K is
+// the prior scale (--prior-scale, default 1), and the filter starts with that covariance. Runs
+// are independent, so the results do not depend on the number of jobs.
 
 #include <cstdint>
 #include <string>
@@ -20,6 +21,9 @@ struct BatchOptions {
   std::uint64_t seed = 1;
   int jobs = 0;                     ///< 0: std::thread::hardware_concurrency()
   bool draw_initial_estimates = true;
+  /// K: the prior sigma of every estimated coordinate times K, for the draw and the filter's
+  /// initial covariance (positive and finite).
+  double prior_scale = 1.0;
 };
 
 struct BatchResult {
@@ -32,17 +36,26 @@ struct BatchResult {
   double nees_band_low = 0.0, nees_band_high = 0.0;  ///< band of the average NEES
   double success_rate = 0.0;  ///< runs whose every estimate converged and stayed within tolerance
   long initial_redraws = 0;   ///< infeasible initial estimates redrawn, over all runs
+  /// initial_redraws / (initial_redraws + runs): the fraction of the draws without a physical
+  /// solution at q0 (each run ends with one feasible draw).
+  double redraw_rate = 0.0;
+  /// Runs in which the robot was held (a failed cycle: a loop failed, or the watchdog) for more
+  /// than 1 s in all.
+  double ended_held_rate = 0.0;
+  /// Median and 90% quantile over runs of each run's NEES median after the transient.
+  double nees_median = 0.0, nees_median_p90 = 0.0;
 };
 
 /// Restarts the simulator's estimator from an initial estimate drawn from the prior around
-/// the truth (chi_u,true + e, e ~ N(0, diag(sigma^2))), with a stream derived from `seed`.
+/// the truth (chi_u,true + e, e ~ N(0, diag((K sigma)^2)), K = prior_scale; the filter's
+/// covariance diag((K sigma)^2)), with a stream derived from `seed`.
 /// A draw in which the model has no physical solution at q0 (a loop that does not close,
 /// a laser spot behind its laser, a laser inside the estimated barrel: the Controller refuses
 /// such nominal values as a configuration error) is redrawn: the initial estimates follow the
 /// prior truncated to the feasible set, while the filter starts from the full prior's
 /// covariance (slightly conservative). Returns the number of redraws; throws ConfigError if
 /// 1000 draws in a row are infeasible.
-int drawInitialEstimate(Simulator& sim, std::uint64_t seed);
+int drawInitialEstimate(Simulator& sim, std::uint64_t seed, double prior_scale = 1.0);
 
 /// Runs the batch. Throws ConfigError on bad options or task errors.
 BatchResult runBatch(const TaskFile& tf, const BatchOptions& options);

@@ -85,6 +85,7 @@ class RunLog {
   long health_[3] = {0, 0, 0};
   long damped_ = 0, scaled_ = 0, level_not_achieved_ = 0, loop_degraded_ = 0, loop_failed_ = 0;
   long watchdog_ = 0, joint_limited_ = 0, est_lockouts_ = 0, est_used_ = 0, est_skipped_ = 0, est_gated_ = 0, est_rejected_ = 0, invalid_input_ = 0, nan_in_log_ = 0;
+  long est_spread_reductions_ = 0, est_sigma_failed_ = 0;  // UKF only
   double t_end_ = 0;
   long rows_ = 0;
 };

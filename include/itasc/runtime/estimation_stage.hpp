@@ -10,8 +10,13 @@
 //                 then the start-up batch, whose finished pass replaces the estimate
 //
 // The stage is the estimator's MeasurementFunction: h(x) at the current loops when x is the
-// chi_u they were closed at, else the loops closed again at x. Configuration allocates; the
-// cycle's methods are allocation-free and do not throw.
+// chi_u they were closed at, else the loops closed again at x. The estimator is built by
+// makeEstimator from `estimator.type` and held through the Estimator interface. For the UKF,
+// whose sigma points lie far from the mean, each point's loops close from the chi_f of the
+// mean (not from the last point), and a point whose loop fails is the filter's business (it
+// shrinks its spread), not a failure of the cycle: the cycle's status is left alone, and the
+// loops are closed again at the new mean if a point failed or the start-up batch records them.
+// Configuration allocates; the cycle's methods are allocation-free and do not throw.
 
 #include <memory>
 #include <vector>
@@ -56,8 +61,11 @@ class EstimationStage final : private MeasurementFunction {
   const Task& task_;
   LoopSet& loops_;
   MeasurementModel model_;
-  // The concrete (final) filter: the cycle calls it without virtual dispatch.
-  std::unique_ptr<ExtendedKalmanFilter> estimator_;
+  std::unique_ptr<Estimator> estimator_;
+  bool sigma_points_ = false;             // a UKF: evaluations away from the mean are its sigma points
+  std::vector<Vector6> chif_at_mean_;     // UKF: each loop's chi_f at the mean of this cycle
+  CycleStatus probe_status_;              // UKF: the statuses of the sigma points' loops
+  bool probe_failed_ = false;             // UKF: some sigma point's loop did not close
   std::unique_ptr<StartupBatch> batch_;
   LinearizedMeasurements meas_;
   Eigen::VectorXd x_vel_;  // known velocities of the states (eq. 27)
