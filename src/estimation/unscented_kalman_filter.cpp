@@ -48,6 +48,7 @@ UnscentedKalmanFilter::UnscentedKalmanFilter(const Eigen::VectorXd& mean, const 
   tmp_.setZero(n);
   used_.setZero(m);
   candidate_.setZero(m);
+  no_value_.setZero(m);
   unseen_.setZero(n, n);
   reset(mean, covariance);
 }
@@ -89,21 +90,30 @@ void UnscentedKalmanFilter::predict(double dt, const Eigen::VectorXd& velocity) 
 bool UnscentedKalmanFilter::evaluateSigmaPoints(MeasurementFunction& h, LinearizedMeasurements& m, double alpha) {
   const Eigen::Index n = x_.size(), mz = m.z.size();
   const double g = std::sqrt(alpha * alpha * (static_cast<double>(n) + opt_.ukf_kappa));
+  bool all = true;  // every reading to use has a value at every point
+  h_answered_ = true;
+  no_value_.setZero();
   for (Eigen::Index i = 0; i < n; ++i) {
     for (int side = 0; side < 2; ++side) {
       const Eigen::Index k = 2 * i + side;  // point k + 1; X_.col(k) = X_{k+1} - x
       const double s = side == 0 ? g : -g;
       for (Eigen::Index r = 0; r < n; ++r) X_(r, k) = r < i ? 0.0 : s * L_(r, i);  // L_ lower triangular
       tmp_ = x_ + X_.col(k);
-      if (!h.linearize(tmp_, false, m)) return false;
+      if (!h.linearize(tmp_, false, m)) {
+        h_answered_ = false;
+        return false;
+      }
       for (Eigen::Index j = 0; j < mz; ++j) {
         if (!candidate_[j]) continue;
-        if (!std::isfinite(m.zhat[j])) return false;
+        if (!std::isfinite(m.zhat[j])) {
+          no_value_[j] = 1;
+          all = false;
+        }
         Y_(j, k + 1) = m.zhat[j];
       }
     }
   }
-  return true;
+  return all;
 }
 
 EstimatorReport UnscentedKalmanFilter::correct(MeasurementFunction& h, LinearizedMeasurements& m) {
@@ -146,10 +156,18 @@ EstimatorReport UnscentedKalmanFilter::correct(MeasurementFunction& h, Linearize
   }
   m.zhat = zhat0_.head(mz);  // m holds the linearisation at the mean
   m.H = H0_.topRows(mz);
-  if (!ok) {
-    rep.sigma_points_failed = true;
-    rep.skipped += candidates;
-    return rep;
+  if (!ok) {  // the last set: leave out the readings without a value at some point, if h had one
+    for (Eigen::Index j = 0; j < mz; ++j) {
+      if (!candidate_[j] || !no_value_[j]) continue;
+      candidate_[j] = 0;
+      --candidates;
+      ++rep.skipped;
+    }
+    if (!h_answered_ || candidates == 0) {
+      rep.sigma_points_failed = true;
+      rep.skipped += candidates;
+      return rep;
+    }
   }
 
   // Weights of the scaled unscented transform at this alpha.

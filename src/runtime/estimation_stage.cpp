@@ -33,7 +33,15 @@ EstimationStage::EstimationStage(const Task& task, LoopSet& loops)
     throw ConfigError("task '" + task_.name + "': estimator: " + e.what());
   }
   sigma_points_ = task_.estimator.type == EstimatorOptions::Type::Ukf;
-  chif_at_mean_.assign(static_cast<std::size_t>(task_.numFeatures()), Vector6::Zero());
+  if (sigma_points_) {
+    for (int f = 0; f < task_.numFeatures(); ++f) {
+      sigma_loops_.emplace_back(task_, f);
+      sigma_loops_.back().h_rows = loops_.loop(f).h_rows;  // the rows the readings read
+    }
+    moved_.assign(sigma_loops_.size(), 0);
+    x_mean_.setZero(ne);
+    h_row_.setZero(ne);
+  }
   if (task_.estimator.startup_batch > 0) {  // validateTask checked startupBatchProblem
     batch_ = std::make_unique<StartupBatch>(task_, model_, task_.estimator.startup_batch,
                                             task_.estimator.startup_batch_per_cycle, task_.estimator.gate);
@@ -55,28 +63,57 @@ void EstimationStage::predict(double dt, Eigen::VectorXd& chiu) {
 bool EstimationStage::linearize(const Eigen::VectorXd& x, bool second_order, LinearizedMeasurements& out) {
   // The first evaluation of a cycle is at the mean the loops were closed at; a later one (the
   // iterated update) closes them again at x.
+  if (!fresh_ && sigma_points_) return evaluateSigmaPoint(x, out);
   if (!fresh_) {
     const std::vector<int>& est = model_.estimated();
     for (std::size_t k = 0; k < est.size(); ++k) (*chiu_)[est[k]] = x[static_cast<Eigen::Index>(k)];
-    if (sigma_points_) {  // a sigma point: from the mean's chi_f, with its own status
-      probe_status_ = CycleStatus{};
-      const bool closed = loops_.closeFrom(chif_at_mean_, *robot_, *q_, *chiu_);
-      loops_.jacobians(*robot_, probe_status_, LoopParts::UncertaintyOnly);
-      if (!closed || isFailure(probe_status_.worst_loop)) {
-        probe_failed_ = true;
-        return false;
-      }
-    } else {
-      loops_.consistency(*robot_, *q_, *chiu_, *st_);
-      loops_.jacobians(*robot_, *st_, LoopParts::UncertaintyOnly);
-      if (isFailure(st_->worst_loop)) return false;
-    }
+    loops_.consistency(*robot_, *q_, *chiu_, *st_);
+    loops_.jacobians(*robot_, *st_, LoopParts::UncertaintyOnly);
+    if (isFailure(st_->worst_loop)) return false;
   } else if (sigma_points_) {
-    for (std::size_t f = 0; f < chif_at_mean_.size(); ++f) chif_at_mean_[f] = loops_.loops()[f].chif;
+    x_mean_ = x;
   }
   fresh_ = false;
   model_.linearize(loops_.loops(), &out.zhat, out.H);
   if (second_order) model_.hessians(*robot_, *chiu_, loops_.loops(), out.H, out.hessian);
+  return true;
+}
+
+bool EstimationStage::evaluateSigmaPoint(const Eigen::VectorXd& x, LinearizedMeasurements& out) {
+  const std::vector<int>& est = model_.estimated();
+  for (std::size_t k = 0; k < est.size(); ++k) (*chiu_)[est[k]] = x[static_cast<Eigen::Index>(k)];
+  for (auto& m : moved_) m = 0;
+  for (int j = 0; j < model_.size(); ++j) {  // the loops some reading to use reads, that the point moves
+    if (!out.valid[j]) continue;
+    const int f = model_.feature(j);
+    for (Eigen::Index k = 0; k < x.size(); ++k)
+      if (x[k] != x_mean_[k] && model_.dependsOn(static_cast<int>(k), f)) moved_[static_cast<std::size_t>(f)] = 1;
+  }
+  for (int f = 0; f < task_.numFeatures(); ++f) {
+    const std::size_t fi = static_cast<std::size_t>(f);
+    if (!moved_[fi]) continue;
+    const LoopData& L = loops_.loop(f);
+    LoopData& S = sigma_loops_[fi];
+    S.chif = L.chif;  // from the mean's solution (its branch), not from the last point's
+    S.Jinv = L.Jinv;
+    S.jinv_valid = L.jinv_valid;
+    const LoopStatus s = model_.close(f, *robot_, *chiu_, S);
+    if (isFailure(s) || !closedPhysically(task_.features[fi], s, S.chif)) moved_[fi] = 2;  // no model here
+  }
+  // Readings of a loop the point does not move: as at the mean; of a loop without a physical
+  // solution at the point: NaN (no value).
+  for (int j = 0; j < model_.size(); ++j) {
+    const char m = moved_[static_cast<std::size_t>(model_.feature(j))];
+    if (m == 2) {
+      out.zhat[j] = std::numeric_limits<double>::quiet_NaN();
+      out.H.row(j).setConstant(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    const std::vector<LoopData>& loops = m ? sigma_loops_ : loops_.loops();
+    out.zhat[j] = model_.predict(j, loops);
+    model_.gradient(j, loops, h_row_);
+    out.H.row(j) = h_row_.transpose();
+  }
   return true;
 }
 
@@ -97,12 +134,9 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
   chiu_ = &chiu;
   st_ = &st;
   fresh_ = true;
-  probe_failed_ = false;
   st.estimator = estimator_->correct(*this, meas_);
   st.estimator.loop_failed = failed_before || isFailure(st.worst_loop);
   takeMean(chiu);
-  if (sigma_points_ && !fresh_ && (probe_failed_ || (batch_ && batch_->active())))
-    (void)loops_.closeFrom(chif_at_mean_, robot, q, chiu);  // the next consistency step starts there
   if (batch_ && batch_->active()) {  // the start-up batch: store this cycle, work on the pass
     batch_->record(q, meas_.z, meas_.valid, loops_.loops());
     if (batch_->work() && estimator_->restart(batch_->mean(), batch_->covariance())) {

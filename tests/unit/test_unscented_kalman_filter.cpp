@@ -256,6 +256,42 @@ TEST(UnscentedKalmanFilter, SigmaPointWithoutAModelShrinksTheSpreadOrSkipsTheUpd
   }
 }
 
+/// Two readings x0 and x1; the second has no value (NaN) away from the mean in x1 (its loop has
+/// no solution there, as the estimation stage reports it).
+class HalfLimitedFunction final : public MeasurementFunction {
+ public:
+  Eigen::VectorXd centre;
+  bool linearize(const Eigen::VectorXd& x, bool, LinearizedMeasurements& out) override {
+    out.zhat[0] = x[0];
+    out.zhat[1] = std::abs(x[1] - centre[1]) > 1e-3 ? std::nan("") : x[1];
+    out.H.setIdentity();
+    return true;
+  }
+};
+
+// After the retries, the reading without a value is left out and the other updates exactly.
+TEST(UnscentedKalmanFilter, ReadingWithoutAValueAtSomePointIsLeftOutAndTheOthersUpdate) {
+  const Eigen::Vector2d x0(0.1, -0.3);
+  UnscentedKalmanFilter ukf(x0, Eigen::Matrix2d::Identity(), Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2), 2,
+                            noGate(EstimatorOptions::Type::Ukf));
+  HalfLimitedFunction h;
+  h.centre = x0;
+  LinearizedMeasurements lm;
+  lm.resize(2, 2);
+  lm.z << 0.5, 0.0;
+  lm.sigma << 1.0, 1.0;
+  lm.valid.setOnes();
+  const EstimatorReport rep = ukf.correct(h, lm);
+  EXPECT_EQ(rep.used, 1);
+  EXPECT_EQ(rep.skipped, 1);
+  EXPECT_EQ(rep.spread_reductions, 3);
+  EXPECT_FALSE(rep.sigma_points_failed);
+  EXPECT_NEAR(ukf.mean()[0], x0[0] + 0.5 * (0.5 - x0[0]), 1e-14);
+  EXPECT_EQ(ukf.mean()[1], x0[1]);
+  EXPECT_NEAR(ukf.covariance()(0, 0), 0.5, 1e-14);
+  EXPECT_EQ(ukf.covariance()(1, 1), 1.0);
+}
+
 // The gate per scalar reading: an outlier is gated, the estimate kept, the other reading used.
 TEST(UnscentedKalmanFilter, GateRejectsAnOutlierAndUsesTheOtherReading) {
   LinearFunction h;

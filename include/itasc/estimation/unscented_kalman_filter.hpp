@@ -31,10 +31,13 @@
 // symmetrised, its diagonal clamped at min_variance and checked positive definite (Cholesky),
 // otherwise the update is undone (update_rejected). nis = nu_A^T S_AA^-1 nu_A.
 //
-// A sigma point where h has no value (its loop has no physical solution, or a reading's
-// prediction is not finite): the whole set is redone with alpha halved (points closer to the
-// mean), at most EstimatorOptions::ukf_retries times (spread_reductions); if no set can be
-// evaluated, the update is skipped and its readings count as skipped (sigma_points_failed).
+// A sigma point where h has no value (linearize returns false) or where a reading's prediction
+// is not finite (the estimation stage gives NaN for the readings of a loop without a physical
+// solution there): the whole set is redone with alpha halved (points closer to the mean), at
+// most EstimatorOptions::ukf_retries times (spread_reductions). If the last set still lacks
+// some readings' values, those readings are left out (skipped) and the others update; if h
+// had no value at all at some point, or no reading is left, the update is skipped
+// (sigma_points_failed) and its readings count as skipped.
 //
 // Not in the UKF: the second-order terms and iterations of the EKF (the sigma points carry
 // the curvature; secondOrderRatio() is 0) and the observability monitor (no unseen directions
@@ -86,6 +89,8 @@ class UnscentedKalmanFilter final : public Estimator {
   Eigen::MatrixXd P_, P_prior_, P_sym_, L_, X_, Y_, S_, C_, SA_, H0_, unseen_, work_;
   Eigen::VectorXi candidate_;  // per reading: valid, finite and predicted at the mean
   Eigen::VectorXi used_;       // indices of the accepted readings, in order
+  Eigen::VectorXi no_value_;   // per reading: no finite prediction at some point of the last set
+  bool h_answered_ = true;     // h had a value (possibly NaN readings) at every point of the last set
   std::vector<int> consecutive_gated_;
   double last_dt_ = -1.0;
 };

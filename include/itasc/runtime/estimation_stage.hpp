@@ -12,10 +12,11 @@
 // The stage is the estimator's MeasurementFunction: h(x) at the current loops when x is the
 // chi_u they were closed at, else the loops closed again at x. The estimator is built by
 // makeEstimator from `estimator.type` and held through the Estimator interface. For the UKF,
-// whose sigma points lie far from the mean, each point's loops close from the chi_f of the
-// mean (not from the last point), and a point whose loop fails is the filter's business (it
-// shrinks its spread), not a failure of the cycle: the cycle's status is left alone, and the
-// loops are closed again at the new mean if a point failed or the start-up batch records them.
+// whose sigma points lie far from the mean, a point is evaluated on the stage's own scratch
+// loops: only the loops that a usable reading reads and that depend on a state the point
+// moves are closed, each from the chi_f of the mean; the cycle's loops, warm starts and status
+// are left as they were at the mean. The readings of a loop without a physical solution at the
+// point are NaN there (the filter shrinks its spread, or leaves those readings out).
 // Configuration allocates; the cycle's methods are allocation-free and do not throw.
 
 #include <memory>
@@ -62,10 +63,11 @@ class EstimationStage final : private MeasurementFunction {
   LoopSet& loops_;
   MeasurementModel model_;
   std::unique_ptr<Estimator> estimator_;
-  bool sigma_points_ = false;             // a UKF: evaluations away from the mean are its sigma points
-  std::vector<Vector6> chif_at_mean_;     // UKF: each loop's chi_f at the mean of this cycle
-  CycleStatus probe_status_;              // UKF: the statuses of the sigma points' loops
-  bool probe_failed_ = false;             // UKF: some sigma point's loop did not close
+  bool sigma_points_ = false;            // a UKF: evaluations away from the mean are its sigma points
+  bool evaluateSigmaPoint(const Eigen::VectorXd& x, LinearizedMeasurements& out);
+  std::vector<LoopData> sigma_loops_;    // UKF: the loops at a sigma point (scratch)
+  std::vector<char> moved_;              // UKF: per loop, 0 as at the mean, 1 closed at the point, 2 no solution there
+  Eigen::VectorXd x_mean_, h_row_;       // UKF: the mean of this cycle; one row of H
   std::unique_ptr<StartupBatch> batch_;
   LinearizedMeasurements meas_;
   Eigen::VectorXd x_vel_;  // known velocities of the states (eq. 27)
