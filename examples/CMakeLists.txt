@@ -54,6 +54,16 @@ check(fig3_plane_barrel_ukf estimates ${CHECKS}/check_estimates.py . --from 8 --
 check(fig3_plane_barrel_ukf spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
 check(fig3_plane_barrel_ukf summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
 
+# `itasc check` prints the effective estimator type (the default ekf, or the file's ukf).
+add_test(NAME example.fig3_plane_barrel_ukf.check_type
+         COMMAND itasc_cli check ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel_ukf.yaml)
+set_tests_properties(example.fig3_plane_barrel_ukf.check_type PROPERTIES LABELS example
+                     PASS_REGULAR_EXPRESSION "estimator: type ukf \\(unscented Kalman filter")
+add_test(NAME example.fig3_plane_barrel.check_type
+         COMMAND itasc_cli check ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel.yaml)
+set_tests_properties(example.fig3_plane_barrel.check_type PROPERTIES LABELS example
+                     PASS_REGULAR_EXPRESSION "estimator: type ekf \\(extended Kalman filter\\)")
+
 itasc_example(fig3_plane_barrel_no_fading)
 check(fig3_plane_barrel_no_fading estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 1e-3 --angle-tol-deg 0.1 ${PLANE_ANGLES})
 check(fig3_plane_barrel_no_fading spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})

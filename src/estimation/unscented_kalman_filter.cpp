@@ -99,7 +99,7 @@ bool UnscentedKalmanFilter::evaluateSigmaPoints(MeasurementFunction& h, Lineariz
       const double s = side == 0 ? g : -g;
       for (Eigen::Index r = 0; r < n; ++r) X_(r, k) = r < i ? 0.0 : s * L_(r, i);  // L_ lower triangular
       tmp_ = x_ + X_.col(k);
-      if (!h.linearize(tmp_, false, m)) {
+      if (!h.evaluate(tmp_, m)) {
         h_answered_ = false;
         return false;
       }

@@ -63,7 +63,7 @@ void EstimationStage::predict(double dt, Eigen::VectorXd& chiu) {
 bool EstimationStage::linearize(const Eigen::VectorXd& x, bool second_order, LinearizedMeasurements& out) {
   // The first evaluation of a cycle is at the mean the loops were closed at; a later one (the
   // iterated update) closes them again at x.
-  if (!fresh_ && sigma_points_) return evaluateSigmaPoint(x, out);
+  if (!fresh_ && sigma_points_) return evaluateSigmaPoint(x, true, out);
   if (!fresh_) {
     const std::vector<int>& est = model_.estimated();
     for (std::size_t k = 0; k < est.size(); ++k) (*chiu_)[est[k]] = x[static_cast<Eigen::Index>(k)];
@@ -79,7 +79,12 @@ bool EstimationStage::linearize(const Eigen::VectorXd& x, bool second_order, Lin
   return true;
 }
 
-bool EstimationStage::evaluateSigmaPoint(const Eigen::VectorXd& x, LinearizedMeasurements& out) {
+bool EstimationStage::evaluate(const Eigen::VectorXd& x, LinearizedMeasurements& out) {
+  if (!fresh_ && sigma_points_) return evaluateSigmaPoint(x, false, out);
+  return linearize(x, false, out);
+}
+
+bool EstimationStage::evaluateSigmaPoint(const Eigen::VectorXd& x, bool with_h, LinearizedMeasurements& out) {
   const std::vector<int>& est = model_.estimated();
   for (std::size_t k = 0; k < est.size(); ++k) (*chiu_)[est[k]] = x[static_cast<Eigen::Index>(k)];
   for (auto& m : moved_) m = 0;
@@ -97,7 +102,7 @@ bool EstimationStage::evaluateSigmaPoint(const Eigen::VectorXd& x, LinearizedMea
     S.chif = L.chif;  // from the mean's solution (its branch), not from the last point's
     S.Jinv = L.Jinv;
     S.jinv_valid = L.jinv_valid;
-    const LoopStatus s = model_.close(f, *robot_, *chiu_, S);
+    const LoopStatus s = with_h ? model_.close(f, *robot_, *chiu_, S) : makeConsistent(task_, f, *robot_, *chiu_, S);
     if (isFailure(s) || !closedPhysically(task_.features[fi], s, S.chif)) moved_[fi] = 2;  // no model here
   }
   // Readings of a loop the point does not move: as at the mean; of a loop without a physical
@@ -106,11 +111,12 @@ bool EstimationStage::evaluateSigmaPoint(const Eigen::VectorXd& x, LinearizedMea
     const char m = moved_[static_cast<std::size_t>(model_.feature(j))];
     if (m == 2) {
       out.zhat[j] = std::numeric_limits<double>::quiet_NaN();
-      out.H.row(j).setConstant(std::numeric_limits<double>::quiet_NaN());
+      if (with_h) out.H.row(j).setConstant(std::numeric_limits<double>::quiet_NaN());
       continue;
     }
     const std::vector<LoopData>& loops = m ? sigma_loops_ : loops_.loops();
     out.zhat[j] = model_.predict(j, loops);
+    if (!with_h) continue;
     model_.gradient(j, loops, h_row_);
     out.H.row(j) = h_row_.transpose();
   }

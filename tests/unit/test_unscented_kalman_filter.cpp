@@ -218,9 +218,11 @@ class ReachLimitedFunction final : public MeasurementFunction {
 // Sigma points at sqrt(2) sigma = 1.41 (P = I, n = 2): with a reach of 1 the set is redone at
 // alpha 1/2 (points at 0.71), and the update is the exact one of the linear reading
 // (it is linear where it has a value); with a reach of 0.1 no set within 3 retries (0.18 at
-// alpha 1/8) has a value: the update is skipped and the estimate kept.
+// alpha 1/8; ukf_retries set to 3) has a value: the update is skipped and the estimate kept.
 TEST(UnscentedKalmanFilter, SigmaPointWithoutAModelShrinksTheSpreadOrSkipsTheUpdate) {
   const Eigen::Vector2d x0(0.1, -0.3);
+  EstimatorOptions three;
+  three.ukf_retries = 3;
   LinearizedMeasurements lm;
   lm.resize(1, 2);
   lm.z[0] = 0.5;
@@ -228,7 +230,7 @@ TEST(UnscentedKalmanFilter, SigmaPointWithoutAModelShrinksTheSpreadOrSkipsTheUpd
   lm.valid.setOnes();
   {
     UnscentedKalmanFilter ukf(x0, Eigen::Matrix2d::Identity(), Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2), 1,
-                              EstimatorOptions{});
+                              three);
     ReachLimitedFunction h;
     h.centre = x0;
     const EstimatorReport rep = ukf.correct(h, lm);
@@ -241,7 +243,7 @@ TEST(UnscentedKalmanFilter, SigmaPointWithoutAModelShrinksTheSpreadOrSkipsTheUpd
   }
   {
     UnscentedKalmanFilter ukf(x0, Eigen::Matrix2d::Identity(), Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2), 1,
-                              EstimatorOptions{});
+                              three);
     ReachLimitedFunction h;
     h.centre = x0;
     h.reach = 0.1;
@@ -272,8 +274,9 @@ class HalfLimitedFunction final : public MeasurementFunction {
 // After the retries, the reading without a value is left out and the other updates exactly.
 TEST(UnscentedKalmanFilter, ReadingWithoutAValueAtSomePointIsLeftOutAndTheOthersUpdate) {
   const Eigen::Vector2d x0(0.1, -0.3);
-  UnscentedKalmanFilter ukf(x0, Eigen::Matrix2d::Identity(), Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2), 2,
-                            noGate(EstimatorOptions::Type::Ukf));
+  EstimatorOptions o = noGate(EstimatorOptions::Type::Ukf);
+  o.ukf_retries = 3;
+  UnscentedKalmanFilter ukf(x0, Eigen::Matrix2d::Identity(), Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2), 2, o);
   HalfLimitedFunction h;
   h.centre = x0;
   LinearizedMeasurements lm;

@@ -87,6 +87,9 @@ class MeasurementFunction {
   /// and valid are left as they are). False where h has no value at x (the model's loop does
   /// not close there); out is then unspecified. No allocation, no exceptions.
   virtual bool linearize(const Eigen::VectorXd& x, bool second_order, LinearizedMeasurements& out) = 0;
+  /// out.zhat = h(x) only (out.H unspecified): for an estimator that needs no derivatives
+  /// there (a UKF's sigma points). By default linearize(x, false, out).
+  virtual bool evaluate(const Eigen::VectorXd& x, LinearizedMeasurements& out) { return linearize(x, false, out); }
 };
 
 class Estimator {

@@ -47,11 +47,12 @@ struct EstimatorOptions {
   /// The defaults (1, 2, 0) give the cubature rule's points and mean weights plus the centre
   /// point's covariance weight beta = 2 (docs/estimation.md). When a sigma point has no model
   /// (its loop does not close), the whole set is redone with alpha halved, at most
-  /// `ukf_retries` times; then the update is skipped.
+  /// `ukf_retries` times (6: down to alpha / 64, i.e. 0.035 prior sigma for n = 5); then the
+  /// readings still without a value are left out.
   double ukf_alpha = 1.0;
   double ukf_beta = 2.0;
   double ukf_kappa = 0.0;
-  int ukf_retries = 3;
+  int ukf_retries = 6;
 };
 
 /// "ekf" or "ukf".

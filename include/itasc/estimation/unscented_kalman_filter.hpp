@@ -58,8 +58,8 @@ class UnscentedKalmanFilter final : public Estimator {
                         int max_measurements, const EstimatorOptions& options);
 
   void predict(double dt, const Eigen::VectorXd& velocity) override;
-  /// h is evaluated first at the mean (m then holds zhat and H there on return), then at the
-  /// 2n other sigma points.
+  /// h is linearised first at the mean (m holds zhat and H there on return), then evaluated
+  /// (MeasurementFunction::evaluate, zhat only) at the 2n other sigma points.
   EstimatorReport correct(MeasurementFunction& h, LinearizedMeasurements& m) override;
   double secondOrderRatio() const override { return 0.0; }
   const Eigen::MatrixXd& unseenDirections(int& count) const override {

@@ -64,7 +64,9 @@ class EstimationStage final : private MeasurementFunction {
   MeasurementModel model_;
   std::unique_ptr<Estimator> estimator_;
   bool sigma_points_ = false;            // a UKF: evaluations away from the mean are its sigma points
-  bool evaluateSigmaPoint(const Eigen::VectorXd& x, LinearizedMeasurements& out);
+  /// UKF: the readings at a sigma point x on the scratch loops; with `with_h`, H as well.
+  bool evaluateSigmaPoint(const Eigen::VectorXd& x, bool with_h, LinearizedMeasurements& out);
+  bool evaluate(const Eigen::VectorXd& x, LinearizedMeasurements& out) override;
   std::vector<LoopData> sigma_loops_;    // UKF: the loops at a sigma point (scratch)
   std::vector<char> moved_;              // UKF: per loop, 0 as at the mean, 1 closed at the point, 2 no solution there
   Eigen::VectorXd x_mean_, h_row_;       // UKF: the mean of this cycle; one row of H
