@@ -261,6 +261,31 @@ TEST(BadTaskFiles, CliOverridesAreCheckedLikeTheTaskFile) {
   }
 }
 
+// itasc batch --prior-scale K takes a positive, finite factor only (exit 2, nothing created).
+TEST(BadTaskFiles, BatchPriorScaleIsChecked) {
+  const fs::path tool = fs::read_symlink("/proc/self/exe").parent_path() / "itasc";
+  ASSERT_TRUE(fs::exists(tool)) << tool;
+  const std::string task = sourceDir() + "/examples/fig3_plane_barrel.yaml";
+  for (const char* k : {"0", "-2", "inf"}) {
+    const std::string out = "/tmp/itasc_prior_scale_" + std::to_string(::getpid());
+    const std::string err = out + ".stderr";
+    const std::string cmd = "'" + tool.string() + "' batch '" + task + "' --runs 1 --duration 0.01 --prior-scale " + k +
+                            " --out '" + out + "' >/dev/null 2>'" + err + "'";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << cmd;
+    EXPECT_EQ(WEXITSTATUS(status), 2) << cmd;
+    EXPECT_FALSE(fs::exists(out)) << cmd << " created " << out;
+    std::ifstream in(err);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_NE(text.str().find("itasc: error: batch: --prior-scale must be a positive, finite factor"), std::string::npos)
+        << cmd << "\n" << text.str();
+    std::error_code ec;
+    fs::remove_all(out, ec);
+    fs::remove(err, ec);
+  }
+}
+
 TEST(BadTaskFiles, MissingTaskFileIsNamedWithoutALine) {
   const std::string path = sourceDir() + "/tests/data/bad_tasks/no_such_task.yaml";
   try {

@@ -20,7 +20,9 @@
 // An estimator sees the measurement equation z = h(x) + v through a MeasurementFunction: it
 // may evaluate h, H and the Hessians at any x, as often as it needs in a cycle (the EKF at its
 // mean, and again at each iterate of the iterated update; a UKF at its sigma points; a
-// smoother over a window). The runtime implements it through the position loops
+// smoother over a window). Two estimators implement the interface: ExtendedKalmanFilter
+// (below) and UnscentedKalmanFilter (unscented_kalman_filter.hpp); makeEstimator
+// (make_estimator.hpp) builds the one `estimator.type` names. The runtime implements it through the position loops
 // (task/measurement_model.hpp) and makes chi_f consistent with (q, x) before and after
 // correct(). No method allocates or throws after construction.
 
