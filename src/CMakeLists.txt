@@ -15,6 +15,8 @@ add_library(itasc
   solver/velocity_solver_bounds.cpp
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp
+  estimation/unscented_kalman_filter.cpp
+  estimation/make_estimator.cpp
   task/measurement_model.cpp
   runtime/loop_set.cpp
   runtime/estimation_stage.cpp

@@ -124,6 +124,14 @@ const std::vector<BadTask>& goodMessages() {
       {"estimator_startup_batch_negative", 40, "estimator.startup_batch", {"must be from 0 (off) to 1000000 cycles"}},
       {"solver_cholesky_fast_path_not_bool", 40, "solver.cholesky_fast_path", {"expected true or false, got 'sometimes'"}},
       {"estimator_startup_batch_per_cycle_one", 40, "estimator.startup_batch_per_cycle", {"must be from 2 to 1000000 stored cycles"}},
+      {"estimator_type_unknown", 40, "estimator.type", {"unknown estimator type 'kalman' (ekf, ukf)"}},
+      {"estimator_ukf_alpha_zero", 40, "estimator.ukf_alpha", {"must be in (0, 1], got 0"}},
+      {"estimator_ukf_alpha_above_one", 40, "estimator.ukf_alpha", {"must be in (0, 1], got 2"}},
+      {"estimator_ukf_beta_negative", 40, "estimator.ukf_beta", {"must not be negative, got -1"}},
+      {"estimator_ukf_kappa_negative", 40, "estimator.ukf_kappa", {"must not be negative, got -2"}},
+      {"estimator_ukf_retries_too_many", 40, "estimator.ukf_retries", {"must be from 0 to 20 retries"}},
+      {"estimator_ukf_key_with_ekf", 40, "estimator.ukf_alpha", {"applies to estimator type ukf only"}},
+      {"estimator_second_order_with_ukf", 40, "estimator.second_order", {"applies to estimator type ekf only"}},
       {"runtime_watchdog_negative", 40, "runtime.watchdog_timeout", {"must not be negative, got -0.5"}},
       {"runtime_limit_not_bool", 40, "runtime.limit_joint_positions", {"expected true or false, got 'sometimes'"}},
       {"runtime_unknown_key", 40, "runtime.watchdog",
@@ -254,6 +262,31 @@ TEST(BadTaskFiles, CliOverridesAreCheckedLikeTheTaskFile) {
     std::stringstream text;
     text << in.rdbuf();
     EXPECT_NE(text.str().find(c.message), std::string::npos) << cmd << "\n" << text.str();
+    std::error_code ec;
+    fs::remove_all(out, ec);
+    fs::remove(err, ec);
+  }
+}
+
+// itasc batch --prior-scale K takes a positive, finite factor only (exit 2, nothing created).
+TEST(BadTaskFiles, BatchPriorScaleIsChecked) {
+  const fs::path tool = fs::read_symlink("/proc/self/exe").parent_path() / "itasc";
+  ASSERT_TRUE(fs::exists(tool)) << tool;
+  const std::string task = sourceDir() + "/examples/fig3_plane_barrel.yaml";
+  for (const char* k : {"0", "-2", "inf"}) {
+    const std::string out = "/tmp/itasc_prior_scale_" + std::to_string(::getpid());
+    const std::string err = out + ".stderr";
+    const std::string cmd = "'" + tool.string() + "' batch '" + task + "' --runs 1 --duration 0.01 --prior-scale " + k +
+                            " --out '" + out + "' >/dev/null 2>'" + err + "'";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << cmd;
+    EXPECT_EQ(WEXITSTATUS(status), 2) << cmd;
+    EXPECT_FALSE(fs::exists(out)) << cmd << " created " << out;
+    std::ifstream in(err);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_NE(text.str().find("itasc: error: batch: --prior-scale must be a positive, finite factor"), std::string::npos)
+        << cmd << "\n" << text.str();
     std::error_code ec;
     fs::remove_all(out, ec);
     fs::remove(err, ec);

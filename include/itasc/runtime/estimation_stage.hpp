@@ -10,8 +10,14 @@
 //                 then the start-up batch, whose finished pass replaces the estimate
 //
 // The stage is the estimator's MeasurementFunction: h(x) at the current loops when x is the
-// chi_u they were closed at, else the loops closed again at x. Configuration allocates; the
-// cycle's methods are allocation-free and do not throw.
+// chi_u they were closed at, else the loops closed again at x. The estimator is built by
+// makeEstimator from `estimator.type` and held through the Estimator interface. For the UKF,
+// whose sigma points lie far from the mean, a point is evaluated on the stage's own scratch
+// loops: only the loops that a usable reading reads and that depend on a state the point
+// moves are closed, each from the chi_f of the mean; the cycle's loops, warm starts and status
+// are left as they were at the mean. The readings of a loop without a physical solution at the
+// point are NaN there (the filter shrinks its spread, or leaves those readings out).
+// Configuration allocates; the cycle's methods are allocation-free and do not throw.
 
 #include <memory>
 #include <vector>
@@ -56,8 +62,14 @@ class EstimationStage final : private MeasurementFunction {
   const Task& task_;
   LoopSet& loops_;
   MeasurementModel model_;
-  // The concrete (final) filter: the cycle calls it without virtual dispatch.
-  std::unique_ptr<ExtendedKalmanFilter> estimator_;
+  std::unique_ptr<Estimator> estimator_;
+  bool sigma_points_ = false;            // a UKF: evaluations away from the mean are its sigma points
+  /// UKF: the readings at a sigma point x on the scratch loops; with `with_h`, H as well.
+  bool evaluateSigmaPoint(const Eigen::VectorXd& x, bool with_h, LinearizedMeasurements& out);
+  bool evaluate(const Eigen::VectorXd& x, LinearizedMeasurements& out) override;
+  std::vector<LoopData> sigma_loops_;    // UKF: the loops at a sigma point (scratch)
+  std::vector<char> moved_;              // UKF: per loop, 0 as at the mean, 1 closed at the point, 2 no solution there
+  Eigen::VectorXd x_mean_, h_row_;       // UKF: the mean of this cycle; one row of H
   std::unique_ptr<StartupBatch> batch_;
   LinearizedMeasurements meas_;
   Eigen::VectorXd x_vel_;  // known velocities of the states (eq. 27)
