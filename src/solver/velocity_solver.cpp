@@ -74,7 +74,10 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
   rows_ = static_cast<int>(priority.size());
   std::map<int, std::vector<int>> by_priority;
   for (std::size_t i = 0; i < priority.size(); ++i) by_priority[priority[i]].push_back(static_cast<int>(i));
+  row_place_.assign(priority.size(), {0, 0});
   for (const auto& [p, rows] : by_priority) {
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      row_place_[static_cast<std::size_t>(rows[i])] = {static_cast<int>(levels_.size()), static_cast<int>(i)};
     Level L;
     L.priority = p;
     L.rows = rows;
@@ -271,6 +274,13 @@ int VelocitySolver::solveLevel(Level& L, int m, int dof, bool first, bool last, 
     if (rep.worst_level == 0) rep.worst_level = L.priority;
   }
   return rank;
+}
+
+bool VelocitySolver::setWeight(int row, double weight) {
+  if (row < 0 || row >= rows_ || !(weight > 0) || !std::isfinite(weight)) return false;
+  const auto [level, index] = row_place_[static_cast<std::size_t>(row)];
+  levels_[static_cast<std::size_t>(level)].sqrt_weight[index] = std::sqrt(weight);
+  return true;
 }
 
 int VelocitySolver::packLevel(Level& L, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active) {

@@ -4,9 +4,12 @@
 // own y (eq. 22).
 #include <gtest/gtest.h>
 
+#include "itasc/solver/velocity_solver.hpp"
+
 #include "alloc_counter.hpp"
 #include "itasc/runtime/controller.hpp"
 #include "task_fixtures.hpp"
+#include "test_util.hpp"
 
 namespace itasc::test {
 namespace {
@@ -74,6 +77,38 @@ TEST(References, BadRowsAndValuesAreRefused) {
   EXPECT_FALSE(c.setGain(0, -1.0));
   EXPECT_FALSE(c.setGain(0, std::numeric_limits<double>::infinity()));
   EXPECT_FALSE(c.releaseTarget(-1));
+  EXPECT_FALSE(c.setWeight(0, 0.0));
+  EXPECT_FALSE(c.setWeight("no_such_constraint", 1.0));
+}
+
+// A weight set online gives the solve of a solver built with it, and a task loaded with it:
+// the same qdot, cycle by cycle, as a Controller whose task file carries the new weight.
+TEST(References, AWeightSetOnlineEqualsATaskBuiltWithIt) {
+  std::mt19937 rng(4);
+  // Seven rows at priority 1 on six joints (over-determined: the weights set the compromise).
+  const std::vector<int> prio{1, 1, 1, 1, 1, 1, 1, 2};
+  std::vector<double> w(8, 1.0);
+  VelocitySolver a(prio, w, Eigen::VectorXd::Ones(6), Eigen::VectorXd::Constant(6, 1e300), SolverOptions{});
+  w[1] = 7.5;
+  VelocitySolver b(prio, w, Eigen::VectorXd::Ones(6), Eigen::VectorXd::Constant(6, 1e300), SolverOptions{});
+  VelocitySolver unchanged(prio, std::vector<double>(8, 1.0), Eigen::VectorXd::Ones(6),
+                           Eigen::VectorXd::Constant(6, 1e300), SolverOptions{});
+  ASSERT_TRUE(a.setWeight(1, 7.5));
+  EXPECT_FALSE(a.setWeight(8, 1.0));
+  EXPECT_FALSE(a.setWeight(0, std::numeric_limits<double>::quiet_NaN()));
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::MatrixXd A = gaussianMatrix(8, 6, rng);
+    const Eigen::VectorXd bb = gaussianMatrix(8, 1, rng).col(0);
+    Eigen::VectorXd qa(6), qb(6), qu(6);
+    AllocationGuard g;
+    (void)a.solve(A, bb, qa);
+    (void)b.solve(A, bb, qb);
+    g.release();
+    EXPECT_EQ(g.count(), 0u);
+    EXPECT_EQ(qa, qb);
+    (void)unchanged.solve(A, bb, qu);
+    EXPECT_GT((qa - qu).norm(), 1e-6);  // the weight matters here
+  }
 }
 
 }  // namespace

@@ -46,16 +46,19 @@ class Controller {
   /// The same for a task without measurements.
   CycleStatus step(double t, const Eigen::VectorXd& q, Eigen::VectorXd& qdot) { return step(t, q, no_z_, qdot); }
 
-  /// References that change online (TaskRows::holdTarget, setGain), by constraint name: hold
-  /// the constraint's target at `value` (its unit; ydot_d = 0) until released; set its K_p.
+  /// References that change online (TaskRows::holdTarget, setGain; VelocitySolver::setWeight),
+  /// by constraint name: hold the constraint's target at `value` (its unit; ydot_d = 0) until
+  /// released; set its K_p; set its weight W_y within its level (> 0).
   /// The shared task stays as it was. Between cycles; false for an unknown name or a bad value.
   bool holdTarget(const std::string& constraint, double value) { return rows_.holdTarget(constraintIndex(constraint), value); }
   bool releaseTarget(const std::string& constraint) { return rows_.releaseTarget(constraintIndex(constraint)); }
   bool setGain(const std::string& constraint, double gain) { return rows_.setGain(constraintIndex(constraint), gain); }
+  bool setWeight(const std::string& constraint, double weight) { return solver_.setWeight(constraintIndex(constraint), weight); }
   /// The same by constraint index (constraintIndex), for the control loop: no string.
   bool holdTarget(int constraint, double value) { return rows_.holdTarget(constraint, value); }
   bool releaseTarget(int constraint) { return rows_.releaseTarget(constraint); }
   bool setGain(int constraint, double gain) { return rows_.setGain(constraint, gain); }
+  bool setWeight(int constraint, double weight) { return solver_.setWeight(constraint, weight); }
   /// Index of a constraint by name, -1 if none.
   int constraintIndex(const std::string& name) const;
 

@@ -118,6 +118,11 @@ class VelocitySolver {
   [[nodiscard]] SolveReport solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
                                   const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, Eigen::VectorXd& qdot);
 
+  /// Sets the constraint weight of row `row` (> 0, finite) for the solves that follow: the same
+  /// as a solver built with it. Between solves; no allocation; false (and nothing changed) for
+  /// a bad row or value.
+  bool setWeight(int row, double weight);
+
   /// The projector onto the null space of the levels above the last one (scaled coordinates
   /// x = W_q^1/2 qdot), as left by the last solve. For tests and diagnostics.
   const Eigen::MatrixXd& nullSpaceProjector() const { return N_; }
@@ -166,6 +171,7 @@ class VelocitySolver {
   bool withinBounds(const Eigen::VectorXd& x) const;
 
   std::vector<Level> levels_;
+  std::vector<std::pair<int, int>> row_place_;  // row -> (level, index within it)
   Eigen::VectorXd inv_sqrt_wq_, vmax_, x_, dx_, g_;
   Eigen::MatrixXd N_;
   // The bounded solve: bounds in x, the state before the level, x(1), x(0), the saturated set
