@@ -105,12 +105,16 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
     if (pass == 0 && last) N_prev_ = N_;  // unchanged by the last level's solve
     // x(0) = a, the same level with a zero target: beta = x(1) - a.
     x1_ = x_;
-    L.bsave.head(m) = L.bhat.head(m);
-    L.bhat.head(m).setZero();
-    (void)saturate();
-    SolveReport scratch;
-    (void)runLevel(L, m, dof - rank_w, false, true, scratch);
-    L.bhat.head(m) = L.bsave.head(m);
+    if (first && nfix_ == 0) {
+      x_.setZero();  // the first level from x = 0 with a zero target: a = 0
+    } else {
+      L.bsave.head(m) = L.bhat.head(m);
+      L.bhat.head(m).setZero();
+      (void)saturate();
+      SolveReport scratch;
+      (void)runLevel(L, m, dof - rank_w, false, true, scratch);
+      L.bhat.head(m) = L.bsave.head(m);
+    }
     // The largest s in [0, 1] with a + s beta in the bounds over the joints that are free,
     // and the joint that limits it (critical), with the bound it crosses.
     double s_lo = 0.0, s_hi = 1.0, crit_s = kInf, crit_c = 0.0;
