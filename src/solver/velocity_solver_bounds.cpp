@@ -14,6 +14,17 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Rounding allowance of a bound check (x in rad/s after scaling by W_q^1/2).
 double slack(double bound) { return 1e-10 * std::max(1.0, std::abs(bound)); }
+
+// The report of the level's accepted solve into the solve's report.
+void merge(const SolveReport& level, int priority, SolveReport& rep) {
+  rep.damped |= level.damped;
+  rep.sigma_min = std::min(rep.sigma_min, level.sigma_min);
+  rep.sigma_min_bounded |= level.sigma_min_bounded;
+  if (level.level_not_achieved) {
+    rep.level_not_achieved = true;
+    if (rep.worst_level == 0) rep.worst_level = priority;
+  }
+}
 }  // namespace
 
 bool VelocitySolver::withinBounds(const Eigen::VectorXd& x) const {
@@ -92,13 +103,7 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
     if (rank0 < 0) rank0 = rank;
     if (rank < rank0) break;  // this saturation costs the level rank: take the best found
     if (withinBounds(x_)) {   // fits: the level is served in full
-      rep.damped |= trial.damped;
-      rep.sigma_min = std::min(rep.sigma_min, trial.sigma_min);
-      rep.sigma_min_bounded |= trial.sigma_min_bounded;
-      if (trial.level_not_achieved) {
-        rep.level_not_achieved = true;
-        if (rep.worst_level == 0) rep.worst_level = L.priority;
-      }
+      merge(trial, L.priority, rep);
       rep.saturated += nfix_;
       return rank_w + rank;
     }
@@ -173,18 +178,13 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
   SolveReport fin;
   fin.sigma_min = 1e300;
   const int rank = runLevel(L, m, dof - rank_w, first && nfix_ == 0, last, fin);
-  rep.damped |= fin.damped;
-  rep.sigma_min = std::min(rep.sigma_min, fin.sigma_min);
-  rep.sigma_min_bounded |= fin.sigma_min_bounded;
   if (s < 1.0) {
+    fin.level_not_achieved = true;  // served at s b^, not b^
     rep.scaled = true;
     rep.scale = std::min(rep.scale, s);
     if (rep.scaled_level == 0) rep.scaled_level = L.priority;
   }
-  if (s < 1.0 || fin.level_not_achieved) {
-    rep.level_not_achieved = true;
-    if (rep.worst_level == 0) rep.worst_level = L.priority;
-  }
+  merge(fin, L.priority, rep);
   rep.saturated += nfix_;
   return rank_w + rank;
 }
