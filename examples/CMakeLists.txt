@@ -83,12 +83,34 @@ itasc_example(faults)
 check(faults log ${CHECKS}/check_log.py . --rows 16001 ${PUMA} --require-nees)
 check(faults summary ${CHECKS}/check_summary.py . status_counts.watchdog>=1000 measurements.gated>=20
       measurements.skipped>=2000 measurements.updates_rejected==0)
+# The barrel's laser occluded for 2 s (4 to 6 s), the plane's stopped from 14 s (watchdog,
+# on_timeout: drop_measurement): the task goes on, and the barrel's estimate keeps its value.
+check(faults health ${CHECKS}/check_health.py . --never-held --estimate-held 4.01:5.99:xu_b,yu_b --max-qdot-step 0.05
+      --qdot-step-after 1.0)
 check(faults estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})
 
 itasc_example(fault_unreachable)
 check(fault_unreachable log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
 check(fault_unreachable summary ${CHECKS}/check_summary.py . status_counts.damped>=1 status_counts.task_scaled>=1
       status_counts.joint_limited>=1 status_counts.loop_failed>=1)
+
+# --- issue: a task that keeps working when a loop breaks -----------------------------------
+# The plane's true-spot RMS against the nominal run (the same task with the barrel's path
+# inside the silhouette): within 10%, or within 1 um where the faster motion of this run's
+# barrel path alone raises the integration error of the 1 ms Euler step (measured: 1.66 and
+# 5.02 um against 1.25 and 4.36 um; 12% above nominal even while b is served: the issue's
+# closing note).
+itasc_example(laser_leaves_barrel)
+check(laser_leaves_barrel health ${CHECKS}/check_health.py . --never-held --expect-served a
+      --feature b --path-coord alpha --constraint alphab --reacquire-within 0.5
+      --nominal ${PROJECT_BINARY_DIR}/examples/laser_tracing_known --plane-constraints xa,ya --rms-within 0.10
+      --rms-abs 1e-6 --max-qdot-step 0.02)
+set_property(TEST example.laser_leaves_barrel.health APPEND PROPERTY FIXTURES_REQUIRED laser_tracing_known)
+check(laser_leaves_barrel log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
+itasc_example(fault_wrong_estimate)
+check(fault_wrong_estimate health ${CHECKS}/check_health.py . --max-held-s 0.5)
+check(fault_wrong_estimate summary ${CHECKS}/check_summary.py . estimate_recoveries.count>=1)
+check(fault_wrong_estimate estimates ${CHECKS}/check_estimates.py . --from 14 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})
 
 # --- issue: real robots (joint limits and velocity limits inside the solver) ---------------
 itasc_example(joint_limits)

@@ -21,6 +21,7 @@ add_library(itasc
   runtime/loop_set.cpp
   runtime/estimation_stage.cpp
   runtime/task_rows.cpp
+  runtime/feature_health.cpp
   runtime/safety_filter.cpp
   runtime/controller.cpp
   runtime/startup_batch.cpp

@@ -53,6 +53,8 @@ def compare(ref, new, tol):
         for name, x, y in zip(ref[0], a, b):
             if x == y:
                 continue
+            if x == y:  # equal text (numbers or a feature's state)
+                continue
             if (x == "") != (y == ""):
                 problems.append(f"row {i} column {name}: '{x}' vs '{y}'")
                 continue

@@ -88,11 +88,20 @@ int runRun(const RunArgs& a) {
   RunLog log(sim, a.out);
   sim.run([&](const StepRecord& r) { log.record(r); });
   log.finish(a.task);
-  if (!a.quiet)
+  if (!a.quiet) {
     for (const auto& w : log.warnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
+    for (const auto& w : log.serviceWarnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
+  }
   if (!a.quiet) std::printf("itasc: ran '%s' (%.3g s at dt = %.3g s): log in %s/log.csv, summary in %s/summary.json\n",
                             tf.task.name.c_str(), tf.simulation.duration, tf.simulation.dt, a.out.c_str(), a.out.c_str());
-  if (a.plot) return runPlot(a.out);
+  if (a.plot) (void)runPlot(a.out);
+  // The task was not served: the robot held in more than kNotServedFraction of the cycles.
+  if (log.heldFraction() > kNotServedFraction) {
+    std::fprintf(stderr, "itasc: %s: task '%s' not served: the robot held in %.1f%% of the cycles (more than %.0f%%)%s\n",
+                 a.allow_failures ? "note" : "error", tf.task.name.c_str(), 100.0 * log.heldFraction(),
+                 100.0 * kNotServedFraction, a.allow_failures ? "; --allow-failures: exit 0" : "");
+    if (!a.allow_failures) return kExitNotServed;
+  }
   return 0;
 }
 
@@ -143,6 +152,11 @@ int runBatch(const BatchArgs& a) {
                 ", average NEES in its 95%% band [%.3g, %.3g] at %.1f%% of the cycles after 1 s",
                 r.nees_median, r.nees_median_p90, r.nees_band_low, r.nees_band_high, 100.0 * r.nees_fraction_in_band);
   std::printf("\nitasc: %s/runs.jsonl, %s/aggregate.json\n", a.out.c_str(), a.out.c_str());
+  if (r.runs_not_served > 0) {
+    std::fprintf(stderr, "itasc: warning: in %ld of %d runs a feature was not served, or the robot held, in more than 1%% of the cycles:\n",
+                 r.runs_not_served, a.runs);
+    for (const auto& w : r.service_warnings) std::fprintf(stderr, "itasc: warning:   %s\n", w.c_str());
+  }
   return 0;
 }
 

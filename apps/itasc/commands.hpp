@@ -11,11 +11,17 @@ std::string dataDir();
 struct DescribeArgs {
   std::string urdf, base, tip;
 };
+/// `itasc run`'s exit code when the task was not served: the robot held (a failed loop of a
+/// required or on_loss: hold feature, a watchdog hold) in more than kNotServedFraction of the
+/// cycles. --allow-failures keeps 0 for studies that expect it.
+constexpr int kExitNotServed = 4;
+constexpr double kNotServedFraction = 0.10;
+
 struct RunArgs {
   std::string task, out;
   std::optional<std::uint64_t> seed;
   std::optional<double> dt, duration;
-  bool plot = false, quiet = false, draw_initial = false;
+  bool plot = false, quiet = false, draw_initial = false, allow_failures = false;
 };
 struct BatchArgs {
   std::string task, out;

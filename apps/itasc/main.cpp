@@ -6,7 +6,9 @@
 //   itasc run TASK.yaml --out DIR simulate; write DIR/log.csv and DIR/summary.json
 //   itasc plot DIR                figures of a run (PNG) into DIR
 //
-// Exit codes: 0 success, 1 bad command line, 2 bad input (file, key, value), 3 other failure.
+// Exit codes: 0 success, 1 bad command line, 2 bad input (file, key, value), 3 other failure,
+// 4 (itasc run) the task was not served: the robot held in more than 10% of the cycles (a
+// warning names the features and time spans; --allow-failures keeps 0).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -48,6 +50,8 @@ int main(int argc, char** argv) {
   run->add_option("--duration", ra.duration, "simulated time in s (overrides simulation.duration)");
   run->add_flag("--plot", ra.plot, "also write the figures (itasc plot)");
   run->add_flag("--quiet", ra.quiet, "print nothing but errors");
+  run->add_flag("--allow-failures", ra.allow_failures,
+                "exit 0 even when the task was not served (the robot held in more than 10% of the cycles)");
   run->add_flag("--draw-initial-estimate", ra.draw_initial,
                 "start the estimator from an estimate drawn from the prior around the truth (as itasc batch does)");
 

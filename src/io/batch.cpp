@@ -79,7 +79,8 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
     bool converged = false;
     double convergence_time = std::nan("");
     int redraws = 0;
-    double held_s = 0.0;                 // time with the robot held (failed cycles)
+    double held_s = 0.0;                 // time with the robot held (or the solver failed)
+    std::string service_warning;         // the first of RunLog::serviceWarnings, if any
     double nees_median = std::nan("");  // the run's NEES median after the transient
   };
   std::vector<Outcome> out(static_cast<std::size_t>(o.runs));
@@ -102,6 +103,7 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
         res.summary = j.dump();
         res.redraws = redraws;
         res.held_s = j["status_counts"]["failed"].get<double>() * so.dt;
+        if (const auto w = log.serviceWarnings(); !w.empty()) res.service_warning = w.front();
         if (j.contains("nees") && j["nees"]["median_after_transient"].is_number())
           res.nees_median = j["nees"]["median_after_transient"].get<double>();
         res.nees = log.neesHistory();
@@ -125,6 +127,13 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
     r.run_summaries.push_back(x.summary);
     ok += x.converged;
     held += x.held_s > 1.0;
+    if (!x.service_warning.empty()) {
+      ++r.runs_not_served;
+      if (r.service_warnings.size() < 5)
+        r.service_warnings.push_back("run " + std::to_string(&x - out.data()) + " (seed " +
+                                     std::to_string(o.seed + static_cast<std::uint64_t>(&x - out.data())) +
+                                     "): " + x.service_warning);
+    }
     r.initial_redraws += x.redraws;
     if (std::isfinite(x.convergence_time)) times.push_back(x.convergence_time);
     if (std::isfinite(x.nees_median)) nees_medians.push_back(x.nees_median);
@@ -153,7 +162,11 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
   agg["initial_estimate_redraws"] = r.initial_redraws;
   agg["initial_estimate_redraw_rate"] = r.redraw_rate;
   agg["ended_held_rate"] = r.ended_held_rate;
-  agg["ended_held_definition"] = "the robot held (a failed cycle: loop failure or watchdog) for more than 1 s in all";
+  agg["ended_held_definition"] =
+      "the robot held (a failed cycle: a controlled stop, by a feature's on_loss: hold, a required feature, or a "
+      "watchdog with on_timeout: hold; or the solver failed) for more than 1 s in all";
+  agg["runs_not_served"] = r.runs_not_served;
+  agg["runs_not_served_definition"] = "runs in which a feature was not served, or the robot held, in more than 1% of the cycles";
   agg["initial_estimate_rule"] =
       "drawn from the prior around the truth; a draw without a physical solution at q0 (a loop that does not close, "
       "a laser spot behind its laser) is redrawn";

@@ -36,6 +36,7 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
     : sim_(sim), dir_(dir), csv_(write_csv), opt_(opt) {
   const Task& t = sim.task();
   tracking_.resize(static_cast<std::size_t>(t.numConstraints()));
+  features_.resize(static_cast<std::size_t>(t.numFeatures()));
   // Constraints on a laser's surface coordinates (x, y on a plane; x, alpha on a cylinder)
   // are also checked against the true spot.
   for (int i = 0; i < t.numConstraints(); ++i) {
@@ -74,7 +75,9 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
   }
   for (const auto& m : t.measurements) h += ",z_" + m.name;
   for (const auto& u : t.uncertainty) h += ",est_" + u.name + ",sigma_" + u.name + ",true_" + u.name;
-  h += ",nees,task_scale,saturated,health\n";
+  h += ",nees,task_scale,saturated,health,held";
+  for (const auto& f : t.features) h += ",health_" + f.name;
+  h += "\n";
   out_ << h;
   line_.reserve(1 << 14);
 }
@@ -114,6 +117,31 @@ void RunLog::record(const StepRecord& r) {
   est_spread_reductions_ += r.status.estimator.spread_reductions;
   est_sigma_failed_ += r.status.estimator.sigma_points_failed;
   step_times_.push_back(r.step_seconds);
+  held_ += r.status.held;
+  if (r.status.estimator.divergence != 0 && divergence_.size() < 1000)
+    divergence_.emplace_back(r.t, toString(static_cast<DivergenceCause>(r.status.estimator.divergence)));
+  ramping_ += r.status.ramping;
+  if (r.status.held) {
+    if (!std::isfinite(held_since_)) held_since_ = r.t;
+  } else if (std::isfinite(held_since_)) {
+    held_spans_.emplace_back(held_since_, r.t);
+    held_since_ = kNaN;
+  }
+  for (int f = 0; f < t.numFeatures(); ++f) {
+    FeatureLog& fl = features_[static_cast<std::size_t>(f)];
+    const FeatureState s = ctl.health().state(f);
+    ++fl.cycles[static_cast<int>(s)];
+    const bool served = isServed(s);
+    if (!served && fl.served) {  // a loss starts
+      ++fl.losses;
+      fl.since = r.t;
+      fl.cause = ctl.health().cause(f) == LossCause::Loop ? std::string("loop ") + toString(ctl.health().lostStatus(f))
+                                                           : std::string(toString(ctl.health().cause(f)));
+    } else if (served && !fl.served) {
+      fl.spans.push_back({fl.since, r.t, fl.cause});
+    }
+    fl.served = served;
+  }
 
   for (int i = 0; i < t.numConstraints(); ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
@@ -209,6 +237,11 @@ void RunLog::record(const StepRecord& r) {
   put(static_cast<double>(r.status.solver.saturated));
   line_.push_back(',');
   line_.push_back(static_cast<char>('0' + static_cast<int>(r.status.health)));
+  putRaw(r.status.held ? ",1" : ",0");
+  for (int f = 0; f < t.numFeatures(); ++f) {
+    line_.push_back(',');
+    putRaw(toString(ctl.health().state(f)));
+  }
   line_.push_back('\n');
   out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
 }
@@ -248,7 +281,38 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
   j["status_counts"] = {{"ok", health_[0]}, {"degraded", health_[1]}, {"failed", health_[2]},
                         {"damped", damped_}, {"task_scaled", scaled_}, {"level_not_achieved", level_not_achieved_},
                         {"loop_degraded", loop_degraded_}, {"loop_failed", loop_failed_},
-                        {"invalid_input", invalid_input_}, {"watchdog", watchdog_}, {"joint_limited", joint_limited_}};
+                        {"invalid_input", invalid_input_}, {"watchdog", watchdog_}, {"joint_limited", joint_limited_},
+                        {"held", held_}, {"ramping", ramping_}};
+  // Per feature: cycles in each state, and every span it was not served (docs/design.md "When
+  // a loop breaks"); an open span ends at the run's end.
+  json feats = json::object();
+  for (int f = 0; f < t.numFeatures(); ++f) {
+    const FeatureLog& fl = features_[static_cast<std::size_t>(f)];
+    json c;
+    for (int s = 0; s < 5; ++s) c["cycles"][toString(static_cast<FeatureState>(s))] = fl.cycles[s];
+    c["losses"] = fl.losses;
+    json spans = json::array();
+    long reacquired = 0;
+    double longest = 0;
+    auto add = [&](const LossSpan& sp, bool open) {
+      spans.push_back({{"from_s", sp.from}, {"to_s", sp.to}, {"cause", sp.cause}, {"open", open}});
+      longest = std::max(longest, sp.to - sp.from);
+    };
+    for (const LossSpan& sp : fl.spans) {
+      add(sp, false);
+      ++reacquired;
+    }
+    if (!fl.served) add({fl.since, t_end_, fl.cause}, true);
+    c["reacquired"] = reacquired;
+    c["longest_loss_s"] = longest;
+    c["lost_spans"] = spans;
+    feats[t.features[static_cast<std::size_t>(f)].name] = c;
+  }
+  j["features"] = feats;
+  json hs = json::array();
+  for (const auto& [a, b] : held_spans_) hs.push_back({a, b});
+  if (std::isfinite(held_since_)) hs.push_back({held_since_, t_end_});
+  j["held_spans_s"] = hs;
   const auto& est = ctl.estimatedIndices();
   if (!est.empty()) {
     json e = json::object();
@@ -278,6 +342,10 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
     j["measurements"] = {{"used", est_used_}, {"skipped", est_skipped_}, {"gated", est_gated_},
                          {"updates_rejected", est_rejected_}, {"gate_lockout_recoveries", est_lockouts_}};
     j["estimator_type"] = ctl.estimator()->name();
+    // Recoveries of the estimate (DivergenceMonitor): when, and what detected the divergence.
+    json rec = json::array();
+    for (const auto& [when, cause] : divergence_) rec.push_back({{"t_s", when}, {"cause", cause}});
+    j["estimate_recoveries"] = {{"count", divergence_.size()}, {"events", rec}};
     if (t.estimator.type == EstimatorOptions::Type::Ukf) {
       j["measurements"]["sigma_point_spread_reductions"] = est_spread_reductions_;
       j["measurements"]["sigma_point_sets_failed"] = est_sigma_failed_;
@@ -290,6 +358,48 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
   st["max_us"] = step_times_.empty() ? 0.0 : *std::max_element(step_times_.begin(), step_times_.end()) * 1e6;
   j["step_time"] = st;
   return j.dump(2);
+}
+
+std::vector<std::string> RunLog::serviceWarnings(double warn_fraction) const {
+  std::vector<std::string> out;
+  if (rows_ == 0) return out;
+  const Task& t = sim_.task();
+  const double dt = sim_.options().dt;
+  char buf[96];
+  // "from 1.234 s to 2.345 s (loop no_solution), ..." for at most 5 spans, then a count.
+  auto spansText = [&](const std::vector<LossSpan>& spans) {
+    std::string w;
+    for (std::size_t k = 0; k < spans.size() && k < 5; ++k) {
+      std::snprintf(buf, sizeof buf, "%s%.3f-%.3f s", k ? ", " : "", spans[k].from, spans[k].to);
+      w += buf;
+      if (!spans[k].cause.empty()) w += " (" + spans[k].cause + ")";
+    }
+    if (spans.size() > 5) w += ", and " + std::to_string(spans.size() - 5) + " more";
+    return w;
+  };
+  for (int f = 0; f < t.numFeatures(); ++f) {
+    const FeatureLog& fl = features_[static_cast<std::size_t>(f)];
+    const long lost = fl.cycles[2] + fl.cycles[3] + fl.cycles[4];
+    const double frac = static_cast<double>(lost) / static_cast<double>(rows_);
+    if (!(frac > warn_fraction)) continue;
+    std::vector<LossSpan> spans = fl.spans;
+    if (!fl.served) spans.push_back({fl.since, t_end_ + dt, fl.cause});
+    std::snprintf(buf, sizeof buf, "%.1f%% of the cycles (%ld dropped, %ld re-acquiring, %ld held): ", 100.0 * frac,
+                  fl.cycles[2], fl.cycles[3], fl.cycles[4]);
+    std::string w = "feature '" + t.features[static_cast<std::size_t>(f)].name + "' was not served in " + buf;
+    w += spansText(spans);
+    out.push_back(w);
+  }
+  if (heldFraction() > warn_fraction) {
+    std::vector<LossSpan> spans;
+    for (const auto& [a, b] : held_spans_) spans.push_back({a, b, ""});
+    if (std::isfinite(held_since_)) spans.push_back({held_since_, t_end_ + dt, ""});
+    std::snprintf(buf, sizeof buf, "the robot held in %.1f%% of the cycles: ", 100.0 * heldFraction());
+    std::string w = buf;
+    w += spansText(spans);
+    out.push_back(w);
+  }
+  return out;
 }
 
 bool RunLog::allConverged() const {

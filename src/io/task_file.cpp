@@ -51,7 +51,7 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
   if (top.has("solver")) parseSolver(top["solver"], task.solver);
   if (top.has("consistency")) parseConsistency(top["consistency"], task.consistency);
   if (top.has("estimator")) parseEstimator(top["estimator"], task);
-  if (top.has("runtime")) parseRuntime(top["runtime"], task.runtime);
+  if (top.has("runtime")) parseRuntime(top["runtime"], task, task.runtime);
   if (top.has("simulation")) parseSimulation(top["simulation"], task, tf.simulation);
   // The assembled task's rules (taskProblem, the one place each is written), at their line.
   if (const auto p = taskProblem(task)) top.find(p->path).fail(p->what);

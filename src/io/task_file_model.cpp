@@ -233,12 +233,18 @@ void parseFeatures(const Node& map, Task& task) {
     // The feature's kind reads its own keys (feature_kind.hpp): the parser knows no type.
     const FeatureKind* kind = findFeatureKind(type);
     if (!kind) f["type"].fail("unknown feature type '" + type + "' (" + featureKindNames() + ")");
-    std::vector<std::string> allowed = {"type", "o1", "o2", "initial"};
+    std::vector<std::string> allowed = {"type", "o1", "o2", "initial", "on_loss"};
     for (const char* k : kind->keys()) allowed.push_back(k);
     f.allowKeys(allowed);
     const int o1 = object("o1"), o2 = object("o2");
     VirtualKinematicChain v = kind->read(name, o1, o2, NodeFeatureReader(f));
     if (task.featureIndex(name) >= 0) f.fail("feature '" + name + "' is defined twice");
+    if (f.has("on_loss")) {
+      const std::string p = f["on_loss"].toString();
+      if (p == "drop") v.on_loss = LossPolicy::Drop;
+      else if (p == "hold") v.on_loss = LossPolicy::Hold;
+      else f["on_loss"].fail("unknown policy '" + p + "' (drop, hold)");
+    }
     if (f.has("initial")) {
       const Node init = f["initial"];
       for (const auto& [cname, val] : init.entries()) {
@@ -288,7 +294,7 @@ void parseMeasurements(const Node& list, Task& task) {
   std::set<std::string> names;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const Node m = list.at(i);
-    m.allowKeys({"name", "of", "sigma", "min_range", "max_range"});
+    m.allowKeys({"name", "of", "sigma", "min_range", "max_range", "on_timeout"});
     Measurement z;
     const Output o = parseOutput(m.required("of"), task);
     if (o.kind != Output::Kind::Feature) m["of"].fail("a measurement is a feature coordinate (<feature>.<coordinate>)");
@@ -300,6 +306,13 @@ void parseMeasurements(const Node& list, Task& task) {
     z.min_range = m.nonNegative("min_range", 0.0);
     z.max_range = m.positive("max_range", 1e300);
     if (!(z.max_range > z.min_range)) m["max_range"].fail("must exceed min_range");
+    if (m.has("on_timeout")) {
+      const std::string a = m["on_timeout"].toString();
+      if (a == "drop_measurement") z.on_timeout = TimeoutAction::DropMeasurement;
+      else if (a == "drop_feature") z.on_timeout = TimeoutAction::DropFeature;
+      else if (a == "hold") z.on_timeout = TimeoutAction::Hold;
+      else m["on_timeout"].fail("unknown action '" + a + "' (drop_measurement, drop_feature, hold)");
+    }
     task.measurements.push_back(z);
   }
 }

@@ -30,7 +30,8 @@ void parseConsistency(const Node& c, ConsistencyOptions& o) {
 void parseEstimator(const Node& e, Task& task) {
   e.allowKeys({"type", "gate", "fading_period", "second_order", "second_order_threshold", "second_order_recheck",
                "iterations", "lockout", "observability_window", "observability_check", "observability_threshold",
-               "startup_batch", "startup_batch_per_cycle", "ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries"});
+               "startup_batch", "startup_batch_per_cycle", "ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries",
+               "divergence_window", "divergence_probability"});
   using Type = EstimatorOptions::Type;
   if (e.has("type")) {
     const std::string type = e["type"].toString();
@@ -66,6 +67,13 @@ void parseEstimator(const Node& e, Task& task) {
   task.estimator.startup_batch_per_cycle = e.intIn("startup_batch_per_cycle", task.estimator.startup_batch_per_cycle,
                  2, 1000000, "must be from 2 to 1000000 stored cycles");
   task.estimator.iterations = e.intIn("iterations", task.estimator.iterations, 1, 20, "must be from 1 to 20");
+  task.estimator.divergence_window = e.intIn("divergence_window", task.estimator.divergence_window, 0, 1000000,
+                                             "must be from 0 (off) to 1000000 cycles");
+  if (e.has("divergence_probability")) {
+    const double p = e["divergence_probability"].toDouble();
+    if (!(p > 0 && p < 0.5)) e["divergence_probability"].fail("must be in (0, 0.5)");
+    task.estimator.divergence_probability = p;
+  }
   task.estimator.gate = e.positive("gate", task.estimator.gate);
   if (e.has("second_order")) {
     const std::string so = e["second_order"].toString();
@@ -81,8 +89,22 @@ void parseEstimator(const Node& e, Task& task) {
   task.estimator.fading_period = e.positive("fading_period", task.estimator.fading_period);
 }
 
-void parseRuntime(const Node& r, RuntimeOptions& o) {
-  r.allowKeys({"watchdog_timeout", "limit_joint_positions", "joint_limit_margin"});
+void parseRuntime(const Node& r, const Task& task, RuntimeOptions& o) {
+  r.allowKeys({"watchdog_timeout", "limit_joint_positions", "joint_limit_margin", "required", "transition_time",
+               "reacquire_time", "rejoin_time"});
+  o.transition_time = r.positive("transition_time", o.transition_time);
+  o.rejoin_time = r.positive("rejoin_time", o.rejoin_time);
+  o.reacquire_time = r.nonNegative("reacquire_time", o.reacquire_time);
+  if (r.has("required")) {
+    const Node list = r["required"];
+    list.requireSeq();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string name = list.at(i).toString();
+      const int f = task.featureIndex(name);
+      if (f < 0) list.at(i).fail("unknown feature '" + name + "'");
+      o.required.push_back(f);
+    }
+  }
   o.joint_limit_margin = r.nonNegative("joint_limit_margin", o.joint_limit_margin);
   o.watchdog_timeout = r.nonNegative("watchdog_timeout", o.watchdog_timeout);
   if (r.has("limit_joint_positions")) o.limit_joint_positions = r["limit_joint_positions"].toBool();
@@ -95,15 +117,28 @@ void parseSimulation(const Node& s, const Task& task, SimulationOptions& o) {
     fl.requireSeq();
     for (std::size_t i = 0; i < fl.size(); ++i) {
       const Node f = fl.at(i);
-      f.allowKeys({"type", "measurement", "from", "to", "magnitude"});
       SensorFault sf;
       const std::string type = f.required("type").toString();
+      if (type == "estimate_offset") {  // a wrong estimate forced once at `from`
+        f.allowKeys({"type", "coordinate", "from", "magnitude", "magnitude_deg"});
+        sf.kind = SensorFault::Kind::EstimateOffset;
+        const std::string name = f.required("coordinate").toString();
+        sf.coordinate = task.uncertaintyIndex(name);
+        if (sf.coordinate < 0 || !task.uncertainty[static_cast<std::size_t>(sf.coordinate)].estimated)
+          f["coordinate"].fail("'" + name + "' is not an estimated uncertainty coordinate");
+        sf.from = f.required("from").toDouble();
+        if (f.has("magnitude") == f.has("magnitude_deg")) f.fail("needs one of magnitude, magnitude_deg");
+        sf.magnitude = f.has("magnitude") ? f["magnitude"].toDouble() : f["magnitude_deg"].toDouble() * M_PI / 180.0;
+        o.faults.push_back(sf);
+        continue;
+      }
+      f.allowKeys({"type", "measurement", "from", "to", "magnitude"});
       if (type == "dropout") sf.kind = SensorFault::Kind::Dropout;
       else if (type == "outlier") sf.kind = SensorFault::Kind::Outlier;
       else if (type == "nan") sf.kind = SensorFault::Kind::NotANumber;
       else if (type == "inf") sf.kind = SensorFault::Kind::Infinity;
       else if (type == "stop") sf.kind = SensorFault::Kind::Stop;
-      else f["type"].fail("unknown fault '" + type + "' (dropout, outlier, nan, inf, stop)");
+      else f["type"].fail("unknown fault '" + type + "' (dropout, outlier, nan, inf, stop, estimate_offset)");
       const std::string mname = f.required("measurement").toString();
       for (std::size_t j = 0; j < task.measurements.size(); ++j)
         if (task.measurements[j].name == mname) sf.measurement = static_cast<int>(j);

@@ -20,7 +20,7 @@ void parseMeasurements(const Node& list, Task& task);
 void parseSolver(const Node& s, SolverOptions& o);
 void parseConsistency(const Node& c, ConsistencyOptions& o);
 void parseEstimator(const Node& e, Task& task);
-void parseRuntime(const Node& r, RuntimeOptions& o);
+void parseRuntime(const Node& r, const Task& task, RuntimeOptions& o);
 void parseSimulation(const Node& s, const Task& task, SimulationOptions& o);
 
 }  // namespace itasc::detail

@@ -43,8 +43,10 @@ Controller::Controller(std::shared_ptr<const Task> task)
       loops_(*task_, rows_.constrainedCoordinates(), measuredCoordinates(*task_)),
       estimation_(*task_, loops_),
       solver_(makeSolver(*task_)),
-      safety_(*task_, estimation_.active()) {
+      safety_(*task_, estimation_.active()),
+      health_(*task_) {
   const Task& t = *task_;
+  estimation_.setReadable(health_.readable().data());
   chiu_ = t.uncertaintyValues();
   chiu_dot_ = Eigen::VectorXd::Zero(t.numUncertain());
   for (int i = 0; i < t.numUncertain(); ++i) {
@@ -89,6 +91,7 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
   const int n = task.numJoints();
   if (q.size() != n || qdot.size() != n || !q.allFinite()) {
     if (qdot.size() == n) qdot.setZero();
+    safety_.stopped();
     st.invalid_input = true;
     st.health = CycleHealth::Failed;
     return st;
@@ -111,7 +114,8 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
   loops_.jacobians(robot_data_, st, estimation_.active() ? LoopParts::UncertaintyOnly : LoopParts::All);
 
   // Corrector (section V): update chi_u with the measurements, then consistency again.
-  // Readings of a feature whose model loop failed are skipped; the others still update.
+  // Readings count only of features served at the last cycle whose loop closed at this one.
+  health_.beforeCorrection(loops_);
   if (estimation_.active()) {
     estimation_.correct(robot_data_, q, z, chiu_, st);
     safety_.noteReadings(t, estimation_.linearization().valid);
@@ -119,16 +123,25 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
     loops_.jacobians(robot_data_, st);
   }
 
-  if (isFailure(st.worst_loop)) {  // no command: hold; outputs and targets are still reported
-    rows_.outputs(t, q, loops_.loops());
+  // Per-feature health (FeatureHealth): a feature whose loop has no physical solution leaves
+  // the cycle, rows and readings, and is steered back by its recovery output where its kind has
+  // one; the rest is solved at unchanged priorities. The robot holds (a controlled stop) only
+  // as the features' policies say.
+  health_.update(t, loops_, rows_, safety_.watch(t, st));
+  rows_.assemble(t, q, loops_.loops(), chiu_dot_);
+  bool transition = health_.applyToRows(robot_data_, loops_, chiu_dot_, rows_);
+  st.held = health_.hold();
+  st.features_lost = health_.lostCount();
+  transition = transition || st.held != held_;
+  held_ = st.held;
+  safety_.bounds(dt, q, qdot_lower_, qdot_upper_);
+  if (st.held) {
     qdot.setZero();
-    st.health = CycleHealth::Failed;
   } else {
-    rows_.assemble(t, q, loops_.loops(), chiu_dot_);
-    safety_.bounds(dt, q, qdot_lower_, qdot_upper_);
     st.solver = solver_.solve(rows_.A(), rows_.b(), rows_.active().data(), qdot_lower_, qdot_upper_, qdot);
-    safety_.apply(t, qdot, st);
   }
+  safety_.shape(t, dt, transition, st.held, qdot_lower_, qdot_upper_, qdot, st);
+  safety_.apply(t, qdot, st);
   first_ = false;
   t_prev_ = t;
   return st;

@@ -10,7 +10,10 @@
 namespace itasc {
 
 EstimationStage::EstimationStage(const Task& task, LoopSet& loops)
-    : task_(task), loops_(loops), model_(task, task.estimatedIndices()) {
+    : task_(task),
+      loops_(loops),
+      model_(task, task.estimatedIndices()),
+      monitor_(task.estimator.divergence_window, task.estimator.divergence_probability) {
   const std::vector<int>& est = model_.estimated();
   const int ne = model_.stateSize(), nz = model_.size();
   x_vel_ = Eigen::VectorXd::Zero(ne);
@@ -27,6 +30,9 @@ EstimationStage::EstimationStage(const Task& task, LoopSet& loops)
     noise[k] = u.model == UncertaintyModel::Constant ? 0.0 : u.process_noise;
     x_vel_[k] = u.model == UncertaintyModel::Velocity ? u.velocity : 0.0;
   }
+  prior_covariance_ = P;
+  restart_covariance_ = P;
+  restart_mean_ = mean;
   try {
     estimator_ = makeEstimator(mean, P, fading, noise, nz, task_.estimator);
   } catch (const std::invalid_argument& e) {
@@ -133,7 +139,8 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
     const double zj = j < z.size() ? z[j] : std::numeric_limits<double>::quiet_NaN();
     meas_.z[j] = zj;
     meas_.valid[j] = std::isfinite(zj) && zj >= m.min_range && zj <= m.max_range &&
-                     !isFailure(loops_.status(m.feature));
+                     !isFailure(loops_.status(m.feature)) &&
+                     (!readable_ || readable_[static_cast<std::size_t>(m.feature)]);
   }
   robot_ = &robot;
   q_ = &q;
@@ -143,6 +150,27 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
   st.estimator = estimator_->correct(*this, meas_);
   st.estimator.loop_failed = failed_before || isFailure(st.worst_loop);
   takeMean(chiu);
+  if (monitor_.enabled()) {  // divergence: restart around the mean with the prior covariance
+    bool without_loop = false;
+    for (int j = 0; j < model_.size(); ++j) {
+      const Measurement& m = task_.measurements[static_cast<std::size_t>(j)];
+      const double zj = meas_.z[j];
+      without_loop = without_loop || (std::isfinite(zj) && zj >= m.min_range && zj <= m.max_range &&
+                                      !closedPhysically(task_.features[static_cast<std::size_t>(m.feature)],
+                                                        loops_.status(m.feature), loops_.loop(m.feature).chif));
+    }
+    const DivergenceCause c =
+        monitor_.update(st.estimator.nis, st.estimator.used, st.estimator.lockout_recoveries, without_loop);
+    if (c != DivergenceCause::None) {
+      restart_mean_ = estimator_->mean();
+      if (estimator_->restart(restart_mean_, prior_covariance_)) {
+        takeMean(chiu);
+        loops_.jumped();
+        if (batch_) batch_->start(restart_mean_, prior_covariance_, chiu);
+        st.estimator.divergence = static_cast<int>(c);
+      }
+    }
+  }
   if (batch_ && batch_->active()) {  // the start-up batch: store this cycle, work on the pass
     batch_->record(q, meas_.z, meas_.valid, loops_.loops());
     if (batch_->work() && estimator_->restart(batch_->mean(), batch_->covariance())) {
@@ -151,6 +179,21 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
       st.estimator.startup_batch = true;
     }
   }
+}
+
+bool EstimationStage::offset(int u, double delta, Eigen::VectorXd& chiu) {
+  if (!estimator_) return false;
+  const std::vector<int>& est = model_.estimated();
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    if (est[k] != u) continue;
+    restart_mean_ = estimator_->mean();
+    restart_mean_[static_cast<Eigen::Index>(k)] += delta;
+    restart_covariance_ = estimator_->covariance();
+    if (!estimator_->restart(restart_mean_, restart_covariance_)) return false;
+    takeMean(chiu);
+    return true;
+  }
+  return false;
 }
 
 void EstimationStage::reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance, Eigen::VectorXd& chiu) {

@@ -9,6 +9,47 @@ namespace itasc {
 SafetyFilter::SafetyFilter(const Task& task, bool watch_readings)
     : task_(task), watch_(watch_readings && task.runtime.watchdog_timeout > 0) {
   last_reading_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(task_.measurements.size()));
+  timed_out_.assign(task_.measurements.size(), 0);
+  const int n = task_.numJoints();
+  qdot_last_.setZero(n);
+  delta_.setZero(n);
+  vmax_.resize(n);
+  for (int i = 0; i < n; ++i)
+    vmax_[i] = task_.robot.joints()[static_cast<std::size_t>(i)].limits.velocity * task_.solver.velocity_limit_factor;
+}
+
+const std::uint8_t* SafetyFilter::watch(double t, CycleStatus& st) {
+  if (!watch_) return nullptr;
+  for (Eigen::Index j = 0; j < last_reading_.size(); ++j) {
+    const bool out = t - last_reading_[j] > task_.runtime.watchdog_timeout;
+    timed_out_[static_cast<std::size_t>(j)] = out;
+    st.watchdog = st.watchdog || out;
+  }
+  return timed_out_.data();
+}
+
+void SafetyFilter::shape(double t, double dt, bool transition, bool hold, const Eigen::VectorXd& lower,
+                         const Eigen::VectorXd& upper, Eigen::VectorXd& qdot, CycleStatus& st) {
+  if (transition) {
+    delta_ = qdot_last_ - qdot;
+    double T = hold ? 0.0 : task_.runtime.transition_time;
+    for (Eigen::Index i = 0; i < delta_.size(); ++i) T = std::max(T, std::abs(delta_[i]) / acceleration(static_cast<int>(i)));
+    ramp_time_ = std::max(T, dt);
+    ramp_from_ = t - dt;  // the last cycle: the first step is already dt / T of delta
+    ramping_ = delta_.cwiseAbs().maxCoeff() > 0;
+  }
+  if (ramping_) {
+    const double w = 1.0 - (t - ramp_from_) / ramp_time_;
+    if (w > 0) {
+      qdot.noalias() += w * delta_;
+      qdot = qdot.cwiseMin(upper).cwiseMin(vmax_).cwiseMax(lower).cwiseMax(-vmax_);
+      st.ramping = true;
+    } else {
+      ramping_ = false;
+    }
+  }
+  qdot_last_ = qdot;
+  t_last_ = t;
 }
 
 void SafetyFilter::noteReadings(double t, const Eigen::VectorXi& valid) {
@@ -41,16 +82,12 @@ void SafetyFilter::bounds(double dt, const Eigen::VectorXd& q, Eigen::VectorXd& 
   }
 }
 
-void SafetyFilter::apply(double t, Eigen::VectorXd& qdot, CycleStatus& st) const {
+void SafetyFilter::apply(double /*t*/, Eigen::VectorXd& /*qdot*/, CycleStatus& st) const {
   st.joint_limited = st.solver.saturated > 0;
-  if (watch_)
-    for (Eigen::Index j = 0; j < last_reading_.size(); ++j)
-      if (t - last_reading_[j] > task_.runtime.watchdog_timeout) st.watchdog = true;
-  if (st.watchdog) qdot.setZero();
-  if (st.solver.status == SolverStatus::Failed || st.watchdog)
+  if (st.solver.status == SolverStatus::Failed || st.held)
     st.health = CycleHealth::Failed;
   else if (st.solver.status == SolverStatus::Degraded || st.worst_loop != LoopStatus::Converged || st.behind_sensor ||
-           st.joint_limited)
+           st.joint_limited || st.features_lost > 0 || st.ramping || st.watchdog)
     st.health = CycleHealth::Degraded;
 }
 

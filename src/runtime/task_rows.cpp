@@ -14,6 +14,9 @@ TaskRows::TaskRows(const Task& task) : task_(task) {
   for (const Constraint& c : task_.constraints) gain_.push_back(c.gain);
   held_.assign(static_cast<std::size_t>(m), 0);
   held_value_.assign(static_cast<std::size_t>(m), 0.0);
+  rejoin_offset_.assign(static_cast<std::size_t>(m), 0.0);
+  rejoin_from_.assign(static_cast<std::size_t>(m), 0.0);
+  rejoin_time_.assign(static_cast<std::size_t>(m), 1.0);
   A_.setZero(m, task_.numJoints());
   b_.setZero(m);
   y_.setZero(m);
@@ -39,6 +42,13 @@ bool TaskRows::setGain(int row, double gain) {
   return true;
 }
 
+void TaskRows::rejoin(int row, double t, double offset, double duration) {
+  const std::size_t k = static_cast<std::size_t>(row);
+  rejoin_offset_[k] = std::isfinite(offset) && duration > 0 ? offset : 0.0;
+  rejoin_from_[k] = t;
+  rejoin_time_[k] = duration;
+}
+
 void TaskRows::target(int i, double t, double& yd, double& yd_dot) const {
   const std::size_t k = static_cast<std::size_t>(i);
   if (held_[k]) {
@@ -46,6 +56,16 @@ void TaskRows::target(int i, double t, double& yd, double& yd_dot) const {
     yd_dot = 0.0;
   } else {
     task_.constraints[k].trajectory.evaluate(t, yd, yd_dot);
+  }
+  // The rejoin: y_d - (1 - S(s)) offset, s = (t - t_r) / T, with S the quintic smoothstep
+  // 10 s^3 - 15 s^4 + 6 s^5 (S' = S'' = 0 at both ends: no step in ydot_d as it starts or ends).
+  if (rejoin_offset_[k] != 0.0) {
+    const double T = rejoin_time_[k], s = (t - rejoin_from_[k]) / T;
+    if (s >= 0 && s < 1) {
+      const double S = s * s * s * (10 - 15 * s + 6 * s * s), dS = 30 * s * s * (1 - s) * (1 - s) / T;
+      yd -= (1 - S) * rejoin_offset_[k];
+      yd_dot += dS * rejoin_offset_[k];
+    }
   }
 }
 

@@ -65,6 +65,7 @@ void Simulator::sense(double time) {
     z_[static_cast<Eigen::Index>(j)] = (std::isfinite(s) && s >= m.min_range && s <= m.max_range) ? s + noise : kNaN;
   }
   for (const SensorFault& f : options_.faults) {
+    if (f.kind == SensorFault::Kind::EstimateOffset) continue;  // not a reading (run())
     const bool active = f.kind == SensorFault::Kind::Stop ? time >= f.from : (time >= f.from && time < f.to);
     if (!active) continue;
     double& v = z_[f.measurement];
@@ -74,6 +75,7 @@ void Simulator::sense(double time) {
       case SensorFault::Kind::Outlier: v += f.magnitude; break;
       case SensorFault::Kind::NotANumber: v = kNaN; break;
       case SensorFault::Kind::Infinity: v = std::numeric_limits<double>::infinity(); break;
+      case SensorFault::Kind::EstimateOffset: break;
     }
   }
 }
@@ -100,6 +102,10 @@ void Simulator::run(const std::function<void(const StepRecord&)>& record) {
       if (enc.resolution > 0) v = enc.resolution * std::round(v / enc.resolution);
       q_meas_[i] = v;
     }
+    // A wrong estimate forced once (SensorFault::EstimateOffset), before the cycle at `from`.
+    for (const SensorFault& f : options_.faults)
+      if (f.kind == SensorFault::Kind::EstimateOffset && time >= f.from && time - options_.dt < f.from)
+        (void)controller_.offsetEstimate(f.coordinate, f.magnitude);
     const auto t0 = std::chrono::steady_clock::now();
     rec.status = controller_.step(time, q_meas_, z_, qdot_);
     const auto t1 = std::chrono::steady_clock::now();

@@ -242,4 +242,21 @@ LoopStatus loopJacobians(const Task& task, int feature, const RobotData& robot, 
   return d.rcond < task.consistency.degraded_rcond ? LoopStatus::NearSingular : LoopStatus::Converged;
 }
 
+bool recoveryRows(const Task& task, int feature, const RobotData& robot, const LoopData& d, RecoveryOutput& r, Matrix6X& jq,
+                  Matrix6X& ju, Eigen::VectorXd& aq, Eigen::VectorXd& au) {
+  const VirtualKinematicChain& f = task.features[static_cast<std::size_t>(feature)];
+  if (!f.kind->recovery(f, d.X_W_O1, d.X_W_O2, r) || !r.gradient.allFinite() || !std::isfinite(r.value)) return false;
+  const ObjectFrame& o1 = task.objects[static_cast<std::size_t>(f.o1)];
+  const ObjectFrame& o2 = task.objects[static_cast<std::size_t>(f.o2)];
+  const Eigen::Vector3d& p = d.X_W_O2.p;
+  frameJacobian(task.robot, robot, o2.link, p, jq);
+  if (o1.link >= 0) addJacobian(task.robot.chain(), robot.links, o1.link, p, -1.0, jq);
+  ju.setZero();
+  addJacobian(o2.chain, d.o2, o2.chain.size() - 1, p, 1.0, ju);
+  addJacobian(o1.chain, d.o1, o1.chain.size() - 1, p, -1.0, ju);
+  aq.noalias() = jq.transpose() * r.gradient;
+  au.noalias() = ju.transpose() * r.gradient;
+  return aq.allFinite() && au.allFinite();
+}
+
 }  // namespace itasc

@@ -102,6 +102,19 @@ std::optional<TaskProblem> taskProblem(const Task& t) {
       return problem(at("robot.acceleration_limits", static_cast<std::size_t>(i)), "must be positive and finite");
   if (!(t.runtime.joint_limit_margin >= 0) || !std::isfinite(t.runtime.joint_limit_margin))
     return problem("runtime.joint_limit_margin", "must be >= 0 and finite");
+  if (!(t.runtime.transition_time > 0) || !std::isfinite(t.runtime.transition_time))
+    return problem("runtime.transition_time", "the velocity ramp must last a positive, finite time (s), got " +
+                                                  num(t.runtime.transition_time));
+  if (!(t.runtime.rejoin_time > 0) || !std::isfinite(t.runtime.rejoin_time))
+    return problem("runtime.rejoin_time", "must be positive and finite (s)");
+  if (!(t.runtime.reacquire_time >= 0) || !std::isfinite(t.runtime.reacquire_time))
+    return problem("runtime.reacquire_time", "must be >= 0 and finite (s)");
+  for (std::size_t i = 0; i < t.runtime.required.size(); ++i) {
+    const int f = t.runtime.required[i];
+    if (f < 0 || f >= t.numFeatures()) return problem(at("runtime.required", i), "not a feature of the task");
+    for (std::size_t k = 0; k < i; ++k)
+      if (t.runtime.required[k] == f) return problem(at("runtime.required", i), "feature listed twice");
+  }
   for (std::size_t i = 0; i < t.uncertainty.size(); ++i) {
     const UncertaintyCoordinate& u = t.uncertainty[i];
     if (!std::isfinite(u.value)) return problem(at("uncertainty", i), "'" + u.name + "' has no finite value");
@@ -152,6 +165,15 @@ std::optional<TaskProblem> taskProblem(const Task& t) {
     return problem("solver", "options out of range");
   if (t.consistency.max_iterations < 1 || !(t.consistency.tolerance > 0)) return problem("consistency", "options out of range");
   return std::nullopt;
+}
+
+const char* toString(TimeoutAction a) {
+  switch (a) {
+    case TimeoutAction::DropMeasurement: return "drop_measurement";
+    case TimeoutAction::DropFeature: return "drop_feature";
+    case TimeoutAction::Hold: return "hold";
+  }
+  return "?";
 }
 
 void validateTask(const Task& t) {

@@ -34,6 +34,10 @@ def main():
     bad = 0
     for r in rows:
         for k, v in r.items():
+            if k.startswith("health_"):  # a feature's state: ok, degraded, dropped, re-acquiring, held
+                if v not in ("ok", "degraded", "dropped", "re-acquiring", "held"):
+                    bad += 1
+                continue
             if v == "":
                 if not k.startswith(optional):
                     bad += 1

@@ -54,6 +54,9 @@ struct EstimatorReport {
   /// carried no information (a laser kept still sees one combination only).
   std::uint64_t unobservable = 0;
   double nis = 0.0;          ///< sum of normalised innovations squared of the used measurements
+  /// The estimate diverged and was restarted (EstimationStage: DivergenceMonitor's cause, as
+  /// an int: 0 none, 1 innovations, 2 gate lock-out, 3 loops at the estimate).
+  int divergence = 0;
 };
 
 /// The measurement model linearised at the current estimate, for m scalar readings.

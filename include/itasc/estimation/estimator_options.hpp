@@ -53,6 +53,15 @@ struct EstimatorOptions {
   double ukf_beta = 2.0;
   double ukf_kappa = 0.0;
   int ukf_retries = 6;
+  /// Divergence of the estimate (runtime/divergence_monitor.hpp): over the last
+  /// `divergence_window` cycles (0: off), the normalised innovations squared of the used
+  /// readings summed against the 1 - divergence_probability quantile of chi^2 with as many
+  /// degrees of freedom as readings; or a gate lock-out; or a feature whose readings arrive
+  /// while its model loop has no physical solution, for the whole window. On a detection the
+  /// estimate restarts around its mean with the prior covariance (the start-up batch, where
+  /// configured, starts again from there).
+  int divergence_window = 0;
+  double divergence_probability = 1e-6;
 };
 
 /// "ekf" or "ukf".

@@ -39,9 +39,13 @@ struct BatchResult {
   /// initial_redraws / (initial_redraws + runs): the fraction of the draws without a physical
   /// solution at q0 (each run ends with one feasible draw).
   double redraw_rate = 0.0;
-  /// Runs in which the robot was held (a failed cycle: a loop failed, or the watchdog) for more
-  /// than 1 s in all.
+  /// Runs in which the robot was held (a failed cycle: a controlled stop, or the solver failed)
+  /// for more than 1 s in all.
   double ended_held_rate = 0.0;
+  /// Runs in which a feature was not served, or the robot held, in more than 1% of the cycles
+  /// (RunLog::serviceWarnings), and the warnings of the first five of them.
+  long runs_not_served = 0;
+  std::vector<std::string> service_warnings;
   /// Median and 90% quantile over runs of each run's NEES median after the transient.
   double nees_median = 0.0, nees_median_p90 = 0.0;
 };

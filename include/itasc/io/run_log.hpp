@@ -6,11 +6,14 @@
 //    chif_<feature>_<coordinate>; per laser feature spot_<f>_x|y|z (world position of the
 //    true spot, by ray casting) and spotsurf_<f>_<c1>|<c2> (its coordinates on the true
 //    surface); z_<measurement>; est_<u>, sigma_<u>, true_<u> per uncertainty coordinate;
-//    nees; health (0 ok, 1 degraded, 2 failed).
+//    nees; task_scale; saturated; health (0 ok, 1 degraded, 2 failed); held (1: the robot
+//    holds, a controlled stop); health_<feature> per feature (ok, degraded, dropped,
+//    re-acquiring, held: FeatureHealth).
 //  * summary.json: tracking errors, status counts, estimation results, step-time statistics.
 // Files are written as <name>.partial and renamed when complete.
 
 #include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -42,6 +45,12 @@ class RunLog {
   bool allConverged() const;
   /// Latest time at which an estimate entered its tolerance for good (NaN if one never did).
   double convergenceTime() const;
+
+  /// What was not served, for a warning each (a feature out of the cycle, or the robot held, for
+  /// more than `warn_fraction` of the cycles), naming the feature and its time spans.
+  std::vector<std::string> serviceWarnings(double warn_fraction = 0.01) const;
+  /// Fraction of the cycles in which the robot held.
+  double heldFraction() const { return rows_ ? static_cast<double>(held_) / static_cast<double>(rows_) : 0.0; }
 
   /// Whether uncertainty coordinate i is an angle (drives a rotation somewhere).
   static bool isAngle(const Task& task, int i);
@@ -88,6 +97,24 @@ class RunLog {
   long est_spread_reductions_ = 0, est_sigma_failed_ = 0;  // UKF only
   double t_end_ = 0;
   long rows_ = 0;
+  // Per-feature health and the robot's holds.
+  struct LossSpan {
+    double from, to;
+    std::string cause;
+  };
+  struct FeatureLog {
+    long cycles[5] = {0, 0, 0, 0, 0};  // per FeatureState
+    long losses = 0;
+    bool served = true;
+    double since = 0;
+    std::string cause;
+    std::vector<LossSpan> spans;  // closed spans
+  };
+  std::vector<FeatureLog> features_;
+  long held_ = 0, ramping_ = 0;
+  double held_since_ = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::pair<double, double>> held_spans_;
+  std::vector<std::pair<double, std::string>> divergence_;  // estimate restarts: time, cause
 };
 
 }  // namespace itasc

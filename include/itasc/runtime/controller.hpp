@@ -7,9 +7,11 @@
 //     -> [correct: EstimationStage (the estimator evaluates the MeasurementModel through the
 //         loops) -> close again]
 //     -> rows: TaskRows (A = C_f M_q, b = ydot_d + K_p (y_d - yhat) + B chiudot, eq. 21-23)
-//     -> solve: VelocitySolver (eq. 24) under the SafetyFilter's joint bounds (position limits
-//        with braking, velocity limits: hard, above every level) -> SafetyFilter (watchdog,
-//        health) -> qdot_d
+//     -> health: FeatureHealth (a feature whose loop has no physical solution leaves the cycle,
+//        steered back by its recovery output; the robot holds only as the policies say)
+//     -> solve: VelocitySolver (eq. 24) over the rows that count, under the SafetyFilter's joint
+//        bounds (position limits with braking, velocity limits: hard, above every level)
+//     -> SafetyFilter (ramp at a transition, controlled stop, health) -> qdot_d
 //
 // The task is shared by the stages, never copied after construction. Construction allocates
 // every workspace; step() does not allocate and does not throw.
@@ -19,6 +21,7 @@
 
 #include "itasc/runtime/cycle_status.hpp"
 #include "itasc/runtime/estimation_stage.hpp"
+#include "itasc/runtime/feature_health.hpp"
 #include "itasc/runtime/loop_set.hpp"
 #include "itasc/runtime/safety_filter.hpp"
 #include "itasc/runtime/startup_batch.hpp"
@@ -75,6 +78,9 @@ class Controller {
   const Eigen::MatrixXd& A() const { return rows_.A(); }
   const Eigen::VectorXd& b() const { return rows_.b(); }
   const RobotData& robotData() const { return robot_data_; }
+  /// Per-feature health at the last cycle (FeatureHealth): state, why it is not served, the
+  /// recovery output of a re-acquiring feature.
+  const FeatureHealth& health() const { return health_; }
   const Estimator* estimator() const { return estimation_.estimator(); }
   Estimator* estimator() { return estimation_.estimator(); }
   /// Restarts the estimator from another prior (configuration time: may allocate); chi_f
@@ -84,6 +90,10 @@ class Controller {
   /// then the estimate, chi_u and chi_f are as they were (a start-up batch starts again from
   /// that estimate). Throws std::invalid_argument for a covariance that is not positive definite.
   bool resetEstimate(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance);
+  /// Moves the estimate of uncertainty coordinate u (an estimated one) by delta, its covariance
+  /// kept: a wrong estimate forced between cycles (fault injection, SensorFault::EstimateOffset).
+  /// No allocation; false if u is not estimated.
+  bool offsetEstimate(int u, double delta) { return estimation_.offset(u, delta, chiu_) && (loops_.jumped(), true); }
   /// The linearisation of the measurements used by the last update: zhat, H and, when the
   /// second-order terms were due, the Hessians (for tests and diagnostics).
   const LinearizedMeasurements& linearization() const { return estimation_.linearization(); }
@@ -101,6 +111,8 @@ class Controller {
   EstimationStage estimation_;
   VelocitySolver solver_;
   SafetyFilter safety_;
+  FeatureHealth health_;
+  bool held_ = false;
   Eigen::VectorXd chiu_, chiu_dot_, q_now_, no_z_, qdot_lower_, qdot_upper_;
   double t_prev_ = 0.0;
   bool first_ = true;

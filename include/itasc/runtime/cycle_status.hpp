@@ -19,7 +19,10 @@ struct CycleStatus {
   int worst_loop_feature = -1;        ///< feature index of worst_loop
   bool invalid_input = false;          ///< q not finite or of the wrong size: qdot held at zero
   bool behind_sensor = false;          ///< a feature's model spot lies behind its sensor (spotBehindSensor)
-  bool watchdog = false;               ///< a measurement stopped arriving: the command is zero
+  bool watchdog = false;               ///< a measurement stopped arriving (its on_timeout acts)
+  bool held = false;                   ///< the robot holds: a controlled stop (FeatureHealth::hold)
+  bool ramping = false;                ///< the command blends after a transition (SafetyFilter::shape)
+  int features_lost = 0;               ///< features not served (FeatureHealth)
   bool joint_limited = false;          ///< a joint held at a bound (position braking or velocity limit)
   EstimatorReport estimator;           ///< meaningful when the task estimates chi_u
 

@@ -7,7 +7,9 @@
 //   correct(z)    which readings count (finite, within range, their model loop closed), the
 //                 estimator's update, which evaluates the model where it needs (at its mean,
 //                 and, iterating, at each new mean: the loops closed there by the LoopSet),
-//                 then the start-up batch, whose finished pass replaces the estimate
+//                 the divergence monitor (a detection restarts the estimate around its mean
+//                 with the prior covariance), then the start-up batch, whose finished pass
+//                 replaces the estimate
 //
 // The stage is the estimator's MeasurementFunction: h(x) at the current loops when x is the
 // chi_u they were closed at, else the loops closed again at x. The estimator is built by
@@ -24,6 +26,7 @@
 
 #include "itasc/estimation/estimator.hpp"
 #include "itasc/runtime/cycle_status.hpp"
+#include "itasc/runtime/divergence_monitor.hpp"
 #include "itasc/runtime/loop_set.hpp"
 #include "itasc/runtime/startup_batch.hpp"
 #include "itasc/task/measurement_model.hpp"
@@ -38,12 +41,18 @@ class EstimationStage final : private MeasurementFunction {
   EstimationStage(const Task& task, LoopSet& loops);
 
   bool active() const { return estimator_ != nullptr; }
+  /// Per feature, whether its readings may count (FeatureHealth::readable; nullptr: all).
+  /// The mask must outlive the stage.
+  void setReadable(const std::uint8_t* readable) { readable_ = readable; }
   /// Time update over dt; the estimated entries of chi_u take the mean.
   void predict(double dt, Eigen::VectorXd& chiu);
   /// Measurement update with readings z at (q, chi_u), the loops closed there with M_u current.
   /// chi_u takes the new mean (the loops are left at the last chi_u the model was evaluated at).
   void correct(const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& z,
                Eigen::VectorXd& chiu, CycleStatus& st);
+  /// Between cycles: the estimate of chi_u[u] moved by delta, the covariance kept (no
+  /// allocation); false if u is not estimated.
+  bool offset(int u, double delta, Eigen::VectorXd& chiu);
   /// Configuration time: restarts from another prior; chi_u takes its mean.
   void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance, Eigen::VectorXd& chiu);
 
@@ -71,6 +80,10 @@ class EstimationStage final : private MeasurementFunction {
   std::vector<char> moved_;              // UKF: per loop, 0 as at the mean, 1 closed at the point, 2 no solution there
   Eigen::VectorXd x_mean_, h_row_;       // UKF: the mean of this cycle; one row of H
   std::unique_ptr<StartupBatch> batch_;
+  DivergenceMonitor monitor_;
+  Eigen::MatrixXd prior_covariance_;  // the task's prior: what a restart after divergence takes
+  Eigen::VectorXd restart_mean_;
+  Eigen::MatrixXd restart_covariance_;
   LinearizedMeasurements meas_;
   Eigen::VectorXd x_vel_;  // known velocities of the states (eq. 27)
   // What the model needs while correct() runs (the estimator calls linearize within it).
@@ -79,6 +92,7 @@ class EstimationStage final : private MeasurementFunction {
   Eigen::VectorXd* chiu_ = nullptr;
   CycleStatus* st_ = nullptr;
   bool fresh_ = false;  // the loops are at the mean the estimator holds
+  const std::uint8_t* readable_ = nullptr;
 };
 
 }  // namespace itasc

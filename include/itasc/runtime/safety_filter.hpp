@@ -7,12 +7,24 @@
 //    so that it reaches the point within the cycle at most, and can brake at a to arrive there
 //    at zero speed; 0 at or beyond the point (a joint is never pushed: the box always holds 0).
 //    The same towards lower + margin. The velocity limits are the solver's own bounds;
-//  * watchdog: a measurement without a usable reading for longer than watchdog_timeout zeroes
-//    the command until readings return;
-//  * health: Failed where the solver failed or the watchdog holds; Degraded where the solver
+//  * watchdog: which measurements have had no usable reading for longer than watchdog_timeout
+//    (their on_timeout action is FeatureHealth's);
+//  * the velocity ramp and the controlled stop (shape): at a transition (a feature leaves or
+//    re-enters the cycle, the robot starts or stops holding) at cycle t_k, with qdot_{k-1} the
+//    last command and qdot* the new one (the solve's; 0 while holding), the command is
+//        qdot(t) = qdot*(t) + max(0, 1 - (t - t_{k-1}) / T) (qdot_{k-1} - qdot*(t_k)),
+//    continuous at the switch (Mansard et al.'s smooth task transition, with a linear blend),
+//    T = max(transition_time, max_i |delta_i| / a_i) for a change of rows; for the start of a
+//    hold T = max_i |delta_i| / a_i, so that the stop decelerates at the acceleration limit of
+//    the joint that needs longest and along the direction it moved in. While it blends, the
+//    command is kept in the joint bounds (position braking, velocity limits), which hold 0;
+//  * health: Failed where the solver failed or the robot holds; Degraded where the solver
 //    damped, scaled or missed a level, a loop is not cleanly converged, a spot lies behind its
-//    sensor, or a joint was held at a bound.
+//    sensor, a feature is not served, the command blends, or a joint was held at a bound.
 // Configuration allocates; the cycle's methods do not.
+
+#include <cstdint>
+#include <vector>
 
 #include "itasc/runtime/cycle_status.hpp"
 #include "itasc/task/task.hpp"
@@ -32,13 +44,31 @@ class SafetyFilter {
   /// The position-limit bounds on qdot at q, dt after the last cycle (0 on the first: the
   /// braking term alone); +-inf for an unbounded joint or with limit_joint_positions off.
   void bounds(double dt, const Eigen::VectorXd& q, Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
-  /// Watchdog and health on the solver's qdot at time t.
+  /// The watchdog at time t: per measurement, 1 where it timed out (st.watchdog if any);
+  /// nullptr without a watchdog.
+  const std::uint8_t* watch(double t, CycleStatus& st);
+  /// The ramp and the controlled stop (see above) on qdot (the solve's, or zero while holding)
+  /// at time t, dt after the last cycle; `transition`: the rows that count changed, or the
+  /// hold started or ended at this cycle. [lower, upper]: the position-limit bounds.
+  void shape(double t, double dt, bool transition, bool hold, const Eigen::VectorXd& lower,
+             const Eigen::VectorXd& upper, Eigen::VectorXd& qdot, CycleStatus& st);
+  /// A cycle without a command (invalid input): the next one starts from rest.
+  void stopped() { qdot_last_.setZero(); ramping_ = false; }
+  /// Health on the command at time t.
   void apply(double t, Eigen::VectorXd& qdot, CycleStatus& st) const;
 
  private:
+  double acceleration(int i) const {
+    return task_.acceleration_limits.size() ? task_.acceleration_limits[i] : Task::kDefaultAcceleration;
+  }
+
   const Task& task_;
   bool watch_ = false;
   Eigen::VectorXd last_reading_;  // time of the last usable reading, per measurement
+  std::vector<std::uint8_t> timed_out_;
+  Eigen::VectorXd qdot_last_, delta_, vmax_;  // the last command; the blend's offset; velocity limits
+  double ramp_from_ = 0.0, ramp_time_ = 0.0, t_last_ = 0.0;
+  bool ramping_ = false;
 };
 
 }  // namespace itasc

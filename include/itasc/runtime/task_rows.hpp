@@ -33,6 +33,20 @@ class TaskRows {
   bool releaseTarget(int row);
   bool setGain(int row, double gain);
   double gain(int row) const { return gain_[static_cast<std::size_t>(row)]; }
+  /// y_d, ydot_d of row i at t: its trajectory, or its held target.
+  void desired(int i, double t, double& yd, double& yd_dot) const { target(i, t, yd, yd_dot); }
+
+  /// Per-feature health (FeatureHealth): row i counts in the solve or not; row i replaced, after
+  /// assemble, by A_i = a^T, b_i = b (a recovery output). No allocation.
+  void setActive(int row, bool on) { active_[static_cast<std::size_t>(row)] = on ? 1 : 0; }
+  /// A row that re-enters at time t with its output `offset` = y_d - y from its path rejoins
+  /// the path over `duration` (s): y_d - (1 - S) offset, ydot_d + S' offset, S a quintic
+  /// smoothstep from 0 to 1, instead of a step of the error K_p offset (FeatureHealth).
+  void rejoin(int row, double t, double offset, double duration);
+  void setRow(int row, const Eigen::VectorXd& a, double b) {
+    A_.row(row) = a.transpose();
+    b_[row] = b;
+  }
 
   /// Per feature: the coordinates of its chi_f that some constraint reads (bit i: coordinate i).
   const std::vector<std::uint8_t>& constrainedCoordinates() const { return constrained_; }
@@ -51,6 +65,7 @@ class TaskRows {
 
   std::vector<std::uint8_t> constrained_, active_;
   std::vector<double> gain_, held_value_;
+  std::vector<double> rejoin_offset_, rejoin_from_, rejoin_time_;  // per row; offset 0: none
   std::vector<std::uint8_t> held_;
   Eigen::MatrixXd A_;
   Eigen::VectorXd b_, y_, yd_;

@@ -11,14 +11,17 @@ struct EncoderOptions {
   double noise = 0.0;       ///< standard deviation of additive noise (rad or m); 0: none
 };
 
-/// A sensor fault injected into the readings the controller receives (hardening tests).
+/// A sensor fault injected into the readings the controller receives (hardening tests), or
+/// (EstimateOffset) a wrong estimate forced on the controller's estimator once, at `from`: its
+/// mean of uncertainty coordinate `coordinate` moved by `magnitude`, its covariance kept.
 struct SensorFault {
-  enum class Kind { Dropout, Outlier, NotANumber, Infinity, Stop };
+  enum class Kind { Dropout, Outlier, NotANumber, Infinity, Stop, EstimateOffset };
   Kind kind = Kind::Dropout;
   int measurement = -1;  ///< index into task.measurements
+  int coordinate = -1;   ///< EstimateOffset: index into task.uncertainty (an estimated one)
   double from = 0.0;     ///< s
   double to = 1e300;     ///< s (Stop: ignored, the readings never come back)
-  double magnitude = 0.05;  ///< Outlier: added to the reading (m)
+  double magnitude = 0.05;  ///< Outlier: added to the reading (m); EstimateOffset: to the estimate (its unit)
 };
 
 struct SimulationOptions {

@@ -54,6 +54,19 @@ struct SensedSpot {
   Eigen::Vector2d surface = Eigen::Vector2d::Zero();
 };
 
+/// Re-acquisition of a lost loop (docs/design.md "When a loop breaks"): where the loop has no
+/// physical solution (a beam that misses its surface, or meets it from behind), a scalar output
+/// y_r of the pose of o2 relative to o1, continuous where the loop closes, and its gradient g:
+///   ydot_r = g . [v; w],   [v; w] the twist of o2 relative to o1, in w, about o2's origin
+/// (the convention of J_q, loop_closure.hpp), so that its row is A_r = g^T J_q and its B term
+/// -g^T J_u chiudot. Driving y_r to `target` brings the loop back to a physical solution with
+/// margin.
+struct RecoveryOutput {
+  double value = 0.0;
+  double target = 0.0;
+  Vector6 gradient = Vector6::Zero();
+};
+
 class FeatureKind {
  public:
   virtual ~FeatureKind() = default;
@@ -91,6 +104,20 @@ class FeatureKind {
   virtual bool spotBehindSensor(const VirtualKinematicChain&, const Vector6&) const { return false; }
   /// What makes the closed loop unphysical, in words ("" if nothing).
   virtual std::string physicalProblem(const VirtualKinematicChain&, const Vector6&) const { return ""; }
+
+  /// The recovery output at the robot-side poses of o1 and o2 (RecoveryOutput); false where the
+  /// kind has none, or none applies there (the feature is then dropped until its loop closes).
+  virtual bool recovery(const VirtualKinematicChain&, const Pose& /*X_W_O1*/, const Pose& /*X_W_O2*/,
+                        RecoveryOutput&) const {
+    return false;
+  }
+  /// The re-entry test of a lost feature (the hysteresis against chattering): whether the spot
+  /// at `target` (chi_f with the targets of the feature's constraints in their coordinates) lies
+  /// in view of the sensor at o2, with margin. True for kinds without a sensor.
+  virtual bool targetInView(const VirtualKinematicChain&, const Pose& /*X_W_O1*/, const Pose& /*X_W_O2*/,
+                            const Vector6& /*target*/) const {
+    return true;
+  }
 
   /// The simulated sensor: the coordinate of chi_f it measures (-1: none) and its reading at the
   /// true poses of o1 and o2 (false: the beam misses the surface).

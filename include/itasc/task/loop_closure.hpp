@@ -16,6 +16,7 @@
 // The consistency step (section V) solves chi_f from (q, chi_u) by Gauss-Newton:
 // chi_f += J_vkc^-1 e, with e the pose error from the VKC's o2 to the robot's o2.
 
+#include "itasc/task/feature_kind.hpp"
 #include "itasc/task/task.hpp"
 
 namespace itasc {
@@ -128,5 +129,14 @@ enum class LoopParts : std::uint8_t { All, UncertaintyOnly };
 /// Precondition: loopPoses (or makeConsistent) at the same state. No allocation.
 [[nodiscard]] LoopStatus loopJacobians(const Task& task, int feature, const RobotData& robot, LoopData& d,
                                        LoopParts parts = LoopParts::All);
+
+/// The recovery output of a feature whose loop has no physical solution (FeatureKind::recovery,
+/// docs/design.md "When a loop breaks") at the robot-side poses d.X_W_O1, d.X_W_O2 (current
+/// after makeConsistent at (q, chi_u), whatever it returned), and its rows
+///   aq = g^T J_q,  au = g^T J_u,   J_q = J_L2(p) - J_L1(p), J_u = J_mount2(p) - J_mount1(p)
+/// about the robot-side origin p of o2 (jq: 6 x n, ju: 6 x n_u scratch; aq: n, au: n_u), so
+/// that ydot_r = aq.qdot + au.chiudot. False where the kind has none there. No allocation.
+[[nodiscard]] bool recoveryRows(const Task& task, int feature, const RobotData& robot, const LoopData& d, RecoveryOutput& r,
+                                Matrix6X& jq, Matrix6X& ju, Eigen::VectorXd& aq, Eigen::VectorXd& au);
 
 }  // namespace itasc

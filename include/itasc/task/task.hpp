@@ -37,6 +37,12 @@ struct Constraint {
   int priority = 1;     ///< 1 is the highest; level k acts in the null space of levels < k
 };
 
+/// The watchdog's action on a measurement that stopped arriving: only the estimator misses it
+/// (the task goes on with the estimate as it is, the feature reported degraded); its feature's
+/// constraints leave the cycle until readings return; or the robot holds (a controlled stop).
+enum class TimeoutAction : std::uint8_t { DropMeasurement, DropFeature, Hold };
+const char* toString(TimeoutAction a);
+
 /// A measurement z = S chi_f + v (eq. 13, 28): one feature coordinate, e.g. a laser distance.
 struct Measurement {
   std::string name;
@@ -45,6 +51,9 @@ struct Measurement {
   double sigma = 1e-3;       ///< standard deviation of v (unit of the coordinate)
   double min_range = 0.0;    ///< laser: no reading below (m)
   double max_range = 1e300;  ///< laser: no reading above (m)
+  /// What the watchdog does when this measurement has had no usable reading for longer than
+  /// runtime.watchdog_timeout (docs/design.md "When a loop breaks").
+  TimeoutAction on_timeout = TimeoutAction::DropMeasurement;
 };
 
 struct ConsistencyOptions {
@@ -66,6 +75,20 @@ struct RuntimeOptions {
   /// inside its URDF limits.
   bool limit_joint_positions = true;
   double joint_limit_margin = 0.01;  ///< rad (revolute) or m (prismatic), >= 0
+  /// Features that must be served for the robot to move at all (indices): while one of them is
+  /// not ok or degraded, the robot holds (a controlled stop). Empty: the task goes on with the
+  /// features it has.
+  std::vector<int> required;
+  /// The velocity ramp (s, > 0): when a feature leaves or re-enters the cycle, the command
+  /// blends from the last one to the new solve over this time (at least the time the
+  /// acceleration limits need), so that qdot has no step (FeatureHealth, docs/design.md).
+  double transition_time = 0.1;
+  /// Re-entry hysteresis (s, >= 0): a lost feature re-enters when its loop has closed
+  /// physically, with its target in view, for this long without a break.
+  double reacquire_time = 0.05;
+  /// A feature that re-enters rejoins its path over this time (s, > 0), from where its spot is
+  /// (TaskRows::rejoin), instead of a step of its error.
+  double rejoin_time = 0.5;
 };
 
 struct Task {

@@ -26,6 +26,7 @@
 // chain's kind, never a type name.
 
 #include <array>
+#include <cstdint>
 #include <string>
 
 #include "itasc/kinematics/primitive_chain.hpp"
@@ -34,6 +35,8 @@ namespace itasc {
 
 class FeatureKind;
 const FeatureKind& customKind();  // feature_kind.hpp: the kind of a hand-built VKC
+
+enum class LossPolicy : std::uint8_t { Drop, Hold };
 
 struct VirtualKinematicChain {
   std::string name;
@@ -44,6 +47,10 @@ struct VirtualKinematicChain {
   std::array<int, 6> submotion{};  ///< 1, 2 or 3 (I, II, III) per coordinate
   Vector6 initial = Vector6::Zero();  ///< initial guess of chi_f for the first consistency step
   double radius = 0.0;          ///< laser_on_cylinder: R (m)
+  /// When the feature's loop has no physical solution: its constraints and measurements leave
+  /// the cycle and the task goes on (Drop; a kind with a re-acquisition extension steers the
+  /// sensor back, FeatureKind::recovery), or the robot holds, a controlled stop (Hold).
+  LossPolicy on_loss = LossPolicy::Drop;
 
   /// The kind's task-file name.
   const char* typeName() const;

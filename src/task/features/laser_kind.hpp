@@ -50,6 +50,19 @@ class LaserKind : public FeatureKind {
   }
   int sensedCoordinate() const override { return kDistance; }
 
+  // Re-acquisition (FeatureKind::recovery, targetInView): a lost beam is steered back until it
+  // meets the surface at kRecoveryIncidence from the normal; a lost feature re-enters once its
+  // target spot is seen at kViewIncidence at most. The loop breaks at 90 degrees (the grazing
+  // beam), so [60, 80] degrees is the hysteresis band in the geometry itself.
+  static constexpr double kRecoveryIncidence = 60.0 * M_PI / 180.0;
+  static constexpr double kViewIncidence = 80.0 * M_PI / 180.0;
+  /// Whether the laser at p sees the spot s with outward normal n (all in o1) within kViewIncidence.
+  static bool seen(const Eigen::Vector3d& p, const Eigen::Vector3d& s, const Eigen::Vector3d& n) {
+    const Eigen::Vector3d to_laser = p - s;
+    const double len = to_laser.norm();
+    return len > 0 && n.dot(to_laser) >= std::cos(kViewIncidence) * len;
+  }
+
  protected:
   /// The reading along the beam of o2 (its z axis from its origin), given the ray cast's
   /// distance `cast(p, u)` on the true surface; the spot's surface coordinates are the kind's.

@@ -37,6 +37,41 @@ class LaserOnCylinder final : public detail::LaserKind {
   double surfaceScale(const VirtualKinematicChain& f, int c) const override {
     return c == 0 ? 1.0 : (c == 1 ? f.radius : 0.0);  // x; alpha, an arc of radius R
   }
+
+  // The beam misses the barrel: y_r = rho, the distance of the beam's line from the axis, to
+  // be driven to R sin(kRecoveryIncidence). In o1 (x along the axis) with P = I - e1 e1^T,
+  // laser origin p and beam d: the closest approach lies z* = -(Pp . Pd) / |Pd|^2 along the
+  // beam, at s = p + z* d, r = P s, rho = |r|. The beam meets the surface iff rho < R, and at
+  // rho = R the entering root of laser_closure.hpp is z*: the output continues the closure
+  // there, with the spot on the silhouette (x = s_x, alpha of r). By the envelope theorem
+  // d rho / dp = r^ and d rho / dd = z* r^ (r^ = r / rho), and ddot = w x d, so
+  //   rhodot = r^.v + z* (d x r^).w,   g = [r^; z* (d x r^)].
+  // No recovery where the closest approach lies behind the laser (z* <= 0), the laser is
+  // inside the barrel, or the beam runs along the axis or through it.
+  bool recovery(const VirtualKinematicChain& f, const Pose& X_W_O1, const Pose& X_W_O2, RecoveryOutput& r) const override {
+    const Eigen::Matrix3d& R1 = X_W_O1.R;
+    const Eigen::Vector3d p = R1.transpose() * (X_W_O2.p - X_W_O1.p), d = R1.transpose() * X_W_O2.R.col(2);
+    const Eigen::Vector2d u(p.y(), p.z()), w(d.y(), d.z());
+    const double a = w.squaredNorm();
+    if (!(a > 1e-12) || !(u.norm() > f.radius)) return false;
+    const double zs = -u.dot(w) / a;
+    if (!(zs > 0)) return false;
+    const Eigen::Vector2d rr = u + zs * w;
+    const double rho = rr.norm();
+    if (!(rho > 1e-9)) return false;
+    const Eigen::Vector3d rhat_W = R1 * Eigen::Vector3d(0.0, rr.x() / rho, rr.y() / rho);
+    r.value = rho;
+    r.target = f.radius * std::sin(kRecoveryIncidence);
+    r.gradient << rhat_W, zs * X_W_O2.R.col(2).cross(rhat_W);
+    return true;
+  }
+  // The target spot (x, alpha): f1 = o1 Tx(x) Rx(alpha) Tz(R), normal (0, -sin alpha, cos alpha).
+  bool targetInView(const VirtualKinematicChain& f, const Pose& X_W_O1, const Pose& X_W_O2,
+                    const Vector6& target) const override {
+    const Eigen::Vector3d p = X_W_O1.R.transpose() * (X_W_O2.p - X_W_O1.p);
+    const Eigen::Vector3d n(0.0, -std::sin(target[1]), std::cos(target[1]));
+    return seen(p, Eigen::Vector3d(target[0], 0.0, 0.0) + f.radius * n, n);
+  }
 };
 }  // namespace
 
