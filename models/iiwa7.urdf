@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   7-DOF arm with the kinematics of the KUKA LBR iiwa 14 R820 (kinematic model only,
-  no inertial/visual data).
+  no inertial data; simple visuals for itasc view).
 
   Kinematics: standard (distal) Denavit-Hartenberg parameters built from the published
     link dimensions (KUKA LBR iiwa specification / dimension drawing:
@@ -32,16 +32,92 @@
     LBR iiwa 14 R820 (KUKA LBR iiwa brochure).
 -->
 <robot name="iiwa7">
-  <link name="base_link"/>
+  <material name="housing"><color rgba="0.29 0.35 0.44 1"/></material>
+  <material name="link"><color rgba="0.62 0.67 0.74 1"/></material>
+  <link name="base_link">
+    <visual>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
+      <geometry><box size="0.3 0.3 0.02"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
   <link name="link0"/>
-  <link name="link1"/>
-  <link name="link2"/>
-  <link name="link3"/>
-  <link name="link4"/>
-  <link name="link5"/>
-  <link name="link6"/>
-  <link name="link7"/>
-  <link name="flange"/>
+  <link name="link1">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.16"/></geometry>
+      <material name="housing"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.18" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.36"/></geometry>
+      <material name="link"/>
+    </visual>
+  </link>
+  <link name="link2">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="0.16"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
+  <link name="link3">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.15"/></geometry>
+      <material name="housing"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.21" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.42"/></geometry>
+      <material name="link"/>
+    </visual>
+  </link>
+  <link name="link4">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.065" length="0.15"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
+  <link name="link5">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.14"/></geometry>
+      <material name="housing"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.2" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.055" length="0.4"/></geometry>
+      <material name="link"/>
+    </visual>
+  </link>
+  <link name="link6">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.13"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
+  <link name="link7">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.08"/></geometry>
+      <material name="housing"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.063" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.126"/></geometry>
+      <material name="link"/>
+    </visual>
+  </link>
+  <link name="flange">
+    <visual>
+      <origin xyz="0 0 -0.005" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.01"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
 
   <joint name="base_joint" type="fixed">
     <parent link="base_link"/>

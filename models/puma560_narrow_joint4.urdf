@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  Unimation PUMA 560, kinematic model (no inertial/visual data), with the range of joint4
+  Unimation PUMA 560, kinematic model (no inertial data; simple visuals for itasc view), with the range of joint4
   narrowed to [-0.1, 0.15] rad (the URDF puma560.urdf gives [-1.92, 2.97]): a copy for
   examples/joint_limits.yaml, whose Lissajous paths need joint4 from -0.22 to 0.28 rad.
 
@@ -35,15 +35,85 @@
     limits (100) are REPRESENTATIVE placeholder values, NOT taken from the datasheet.
 -->
 <robot name="puma560">
-  <link name="base_link"/>
+  <material name="housing"><color rgba="0.29 0.35 0.44 1"/></material>
+  <material name="link"><color rgba="0.62 0.67 0.74 1"/></material>
+  <link name="base_link">
+    <visual>
+      <origin xyz="0 0 0.281" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.1" length="0.562"/></geometry>
+      <material name="link"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
+      <geometry><box size="0.4 0.4 0.02"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
   <link name="link0"/>
-  <link name="link1"/>
-  <link name="link2"/>
-  <link name="link3"/>
-  <link name="link4"/>
-  <link name="link5"/>
-  <link name="link6"/>
-  <link name="flange"/>
+  <link name="link1">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.09" length="0.22"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
+  <link name="link2">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.2"/></geometry>
+      <material name="housing"/>
+    </visual>
+    <visual>
+      <origin xyz="0.2159 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.055" length="0.4318"/></geometry>
+      <material name="link"/>
+    </visual>
+  </link>
+  <link name="link3">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.14"/></geometry>
+      <material name="housing"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.075025" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.045" length="0.15005"/></geometry>
+      <material name="link"/>
+    </visual>
+    <visual>
+      <origin xyz="0.01015 0 0.15005" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.045" length="0.0203"/></geometry>
+      <material name="link"/>
+    </visual>
+  </link>
+  <link name="link4">
+    <visual>
+      <origin xyz="0 0 0.2159" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.4318"/></geometry>
+      <material name="link"/>
+    </visual>
+  </link>
+  <link name="link5">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.09"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
+  <link name="link6">
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.05"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
+  <link name="flange">
+    <visual>
+      <origin xyz="0 0 -0.005" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.03" length="0.01"/></geometry>
+      <material name="housing"/>
+    </visual>
+  </link>
 
   <joint name="pedestal" type="fixed">
     <parent link="base_link"/>

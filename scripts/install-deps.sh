@@ -16,7 +16,13 @@ packages=(
   liborocos-kdl-dev        # reference kinematics (tests and benchmarks only)
   liborocos-bfl-dev        # reference EKF (benchmarks and tests only)
   python3-matplotlib python3-numpy  # `itasc plot`
+  chromium                 # the viewer's tests (headless, driven by puppeteer-core)
 )
+# The viewer's bundle (npm ci at build time): node and npm from Debian, only where the commands
+# are missing. Some machines have a nodejs package (nodesource) that already provides npm and
+# conflicts with Debian's npm package: there, nothing is installed.
+command -v node > /dev/null 2>&1 || packages+=(nodejs)
+command -v npm > /dev/null 2>&1 || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

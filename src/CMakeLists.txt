@@ -29,6 +29,7 @@ add_library(itasc
   io/task_file_options.cpp
   sim/simulator.cpp
   io/run_log.cpp
+  io/view_log.cpp
   io/task_describe.cpp
   io/batch.cpp
 )

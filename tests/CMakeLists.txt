@@ -21,6 +21,7 @@ add_executable(itasc_tests
   unit/test_uncertainty_models.cpp
   unit/test_estimator_recovery.cpp
   unit/test_unscented_kalman_filter.cpp
+  unit/test_row_decimator.cpp
   ${PROJECT_SOURCE_DIR}/bench/peer_stack.cpp
 )
 target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main itasc_warnings)
@@ -30,3 +31,10 @@ target_compile_definitions(itasc_tests PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURC
 # run in the README's test command; the sanitizer stage of .ci/run leaves them out (-LE statistical).
 gtest_discover_tests(itasc_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*MonteCarlo*" PROPERTIES LABELS unit)
 gtest_discover_tests(itasc_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "*MonteCarlo*" PROPERTIES LABELS statistical)
+
+# The viewer's tests (itasc view, viewer/): tests/viewer/tests.cmake.
+find_program(SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SYSTEM_PYTHON)
+  find_program(SYSTEM_PYTHON python3 REQUIRED)
+endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/viewer/tests.cmake)

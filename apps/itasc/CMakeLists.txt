@@ -1,5 +1,10 @@
-add_executable(itasc_cli main.cpp commands.cpp)
+add_executable(itasc_cli main.cpp commands.cpp view.cpp)
 set_target_properties(itasc_cli PROPERTIES OUTPUT_NAME itasc)
 target_link_libraries(itasc_cli PRIVATE itasc::itasc CLI11::CLI11 nlohmann_json::nlohmann_json itasc_warnings)
 target_compile_definitions(itasc_cli PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            ITASC_INSTALL_DATADIR="${CMAKE_INSTALL_PREFIX}/share/itasc")
+if(ITASC_VIEWER_ENABLED)
+  target_compile_definitions(itasc_cli PRIVATE ITASC_VIEWER_BUNDLE="${ITASC_VIEWER_DIR}/viewer.js")
+else()
+  target_compile_definitions(itasc_cli PRIVATE ITASC_VIEWER_OFF_REASON="${ITASC_VIEWER_OFF_REASON}")
+endif()

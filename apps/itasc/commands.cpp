@@ -17,6 +17,7 @@
 #include "itasc/io/run_log.hpp"
 #include "itasc/io/task_describe.hpp"
 #include "itasc/io/task_file.hpp"
+#include "itasc/io/view_log.hpp"
 #include "itasc/kinematics/urdf_loader.hpp"
 
 namespace itasc::cli {
@@ -76,7 +77,12 @@ TaskFile loadWithOverrides(const std::string& task, const std::optional<std::uin
 }  // namespace
 
 int runRun(const RunArgs& a) {
-  const TaskFile tf = loadWithOverrides(a.task, a.seed, a.dt, a.duration);
+  TaskFile tf = loadWithOverrides(a.task, a.seed, a.dt, a.duration);
+  if (a.log_rate) {
+    if (!(std::isfinite(*a.log_rate) && *a.log_rate > 0))
+      throw ConfigError("--log-rate " + std::to_string(*a.log_rate) + ": must be a positive, finite number of rows per second");
+    tf.simulation.log_rate = *a.log_rate;
+  }
   const auto sim_ptr = buildSimulator(tf);  // every configuration error surfaces before --out is touched
   Simulator& sim = *sim_ptr;
   if (a.draw_initial) {
@@ -86,13 +92,19 @@ int runRun(const RunArgs& a) {
                    redraws);
   }
   RunLog log(sim, a.out);
-  sim.run([&](const StepRecord& r) { log.record(r); });
+  ViewLog view(sim, a.out, tf.urdf);  // the view data: at most 60 of log.csv's rows per second
+  sim.run([&](const StepRecord& r) {
+    log.record(r);
+    if (log.wroteRow()) view.record(r);
+  });
+  view.finish();
   log.finish(a.task);
   if (!a.quiet)
     for (const auto& w : log.warnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
   if (!a.quiet) std::printf("itasc: ran '%s' (%.3g s at dt = %.3g s): log in %s/log.csv, summary in %s/summary.json\n",
                             tf.task.name.c_str(), tf.simulation.duration, tf.simulation.dt, a.out.c_str(), a.out.c_str());
-  if (a.plot) return runPlot(a.out);
+  if (a.plot) runPlot(a.out);
+  if (a.view) runView(a.out);
   return 0;
 }
 

@@ -14,8 +14,8 @@ struct DescribeArgs {
 struct RunArgs {
   std::string task, out;
   std::optional<std::uint64_t> seed;
-  std::optional<double> dt, duration;
-  bool plot = false, quiet = false, draw_initial = false;
+  std::optional<double> dt, duration, log_rate;
+  bool plot = false, quiet = false, draw_initial = false, view = false;
 };
 struct BatchArgs {
   std::string task, out;
@@ -30,6 +30,9 @@ int runDescribe(const DescribeArgs& a);
 int runCheck(const std::string& task);
 int runRun(const RunArgs& a);
 int runPlot(const std::string& dir);
+/// DIR/view.html, the browser replay (view.cpp). Throws ConfigError for a missing or cut-short
+/// log or view data, or a build without the viewer; then writes nothing.
+int runView(const std::string& dir);
 int runBatch(const BatchArgs& a);
 int runDemo();
 

@@ -5,6 +5,7 @@
 //   itasc check TASK.yaml         validate a task file and print the effective configuration
 //   itasc run TASK.yaml --out DIR simulate; write DIR/log.csv and DIR/summary.json
 //   itasc plot DIR                figures of a run (PNG) into DIR
+//   itasc view DIR                DIR/view.html: the browser 3-D replay of a run (offline, one file)
 //
 // Exit codes: 0 success, 1 bad command line, 2 bad input (file, key, value), 3 other failure.
 #include <CLI/CLI.hpp>
@@ -46,7 +47,11 @@ int main(int argc, char** argv) {
   run->add_option("--seed", ra.seed, "seed of every noise source (overrides simulation.seed)")->check(kNonNegative);
   run->add_option("--dt", ra.dt, "time step in s (overrides simulation.dt)");
   run->add_option("--duration", ra.duration, "simulated time in s (overrides simulation.duration)");
+  run->add_option("--log-rate", ra.log_rate,
+                  "rows of log.csv per simulated second (overrides simulation.log_rate; default: every cycle); "
+                  "the summary still covers every cycle");
   run->add_flag("--plot", ra.plot, "also write the figures (itasc plot)");
+  run->add_flag("--view", ra.view, "also write DIR/view.html, the browser replay (itasc view)");
   run->add_flag("--quiet", ra.quiet, "print nothing but errors");
   run->add_flag("--draw-initial-estimate", ra.draw_initial,
                 "start the estimator from an estimate drawn from the prior around the truth (as itasc batch does)");
@@ -54,6 +59,10 @@ int main(int argc, char** argv) {
   std::string plot_dir;
   CLI::App* plot = app.add_subcommand("plot", "write PNG figures of a run into its directory");
   plot->add_option("dir", plot_dir, "directory of a run (log.csv, summary.json)")->required();
+
+  std::string view_dir;
+  CLI::App* view = app.add_subcommand("view", "write DIR/view.html: a 3-D replay of a run that opens offline in a browser");
+  view->add_option("dir", view_dir, "directory of a run (log.csv, view_frames.csv, view_scene.json)")->required();
 
   BatchArgs ba;
   CLI::App* batch = app.add_subcommand("batch", "Monte-Carlo runs of a task: JSON Lines per run and an aggregate");
@@ -77,6 +86,7 @@ int main(int argc, char** argv) {
     if (*check) return runCheck(check_task);
     if (*run) return runRun(ra);
     if (*plot) return runPlot(plot_dir);
+    if (*view) return runView(view_dir);
     if (*batch) return runBatch(ba);
     return runDemo();
   } catch (const itasc::ConfigError& e) {

@@ -33,7 +33,7 @@ bool RunLog::isAngle(const Task& task, int i) {
 }
 
 RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, SummaryOptions opt)
-    : sim_(sim), dir_(dir), csv_(write_csv), opt_(opt) {
+    : sim_(sim), dir_(dir), csv_(write_csv), opt_(opt), decimator_(sim.options().log_rate) {
   const Task& t = sim.task();
   tracking_.resize(static_cast<std::size_t>(t.numConstraints()));
   // Constraints on a laser's surface coordinates (x, y on a plane; x, alpha on a cylinder)
@@ -175,7 +175,9 @@ void RunLog::record(const StepRecord& r) {
     nees = err.dot(e->covariance().ldlt().solve(err));
     nees_.push_back(nees);
   }
-  if (!csv_) return;
+  wrote_row_ = false;
+  if (!csv_ || !decimator_.keep(r.t)) return;
+  wrote_row_ = true;
 
   line_.clear();
   {

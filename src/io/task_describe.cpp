@@ -182,7 +182,8 @@ std::string describeTask(const TaskFile& tf) {
   const auto& sim = tf.simulation;
   o << "simulation: dt " << fmt("%.6g", sim.dt) << " s, duration " << fmt("%.6g", sim.duration) << " s, seed " << sim.seed
     << ", encoder resolution " << fmt("%.6g", sim.encoder.resolution) << ", encoder noise " << fmt("%.6g", sim.encoder.noise)
-    << ", measurement noise " << (sim.measurement_noise ? "on" : "off") << "\n";
+    << ", measurement noise " << (sim.measurement_noise ? "on" : "off") << ", log.csv "
+    << (sim.log_rate > 0 ? fmt("%.6g", sim.log_rate) + " rows per s" : std::string("every cycle")) << "\n";
   return o.str();
 }
 

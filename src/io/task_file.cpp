@@ -41,6 +41,11 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
   Task& task = tf.task;
   task.name = top.getString("name", std::filesystem::path(source).stem().string());
   parseRobot(top.required("robot"), base_dir, task);
+  {  // the URDF's path, as parseRobot resolved it (for the view data)
+    std::filesystem::path p = top.required("robot").required("urdf").toString();
+    if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
+    tf.urdf = p.lexically_normal().string();
+  }
   if (top.has("uncertainty")) parseUncertainty(top["uncertainty"], task);
   if (top.has("fading")) parseFading(top["fading"], task);
   parseObjects(top.required("objects"), task);

@@ -89,7 +89,7 @@ void parseRuntime(const Node& r, RuntimeOptions& o) {
 }
 
 void parseSimulation(const Node& s, const Task& task, SimulationOptions& o) {
-  s.allowKeys({"dt", "duration", "seed", "encoder", "measurement_noise", "faults"});
+  s.allowKeys({"dt", "duration", "seed", "encoder", "measurement_noise", "faults", "log_rate"});
   if (s.has("faults")) {
     const Node fl = s["faults"];
     fl.requireSeq();
@@ -124,6 +124,7 @@ void parseSimulation(const Node& s, const Task& task, SimulationOptions& o) {
     if (seed < 0) s["seed"].fail("must not be negative");
     o.seed = static_cast<std::uint64_t>(seed);
   }
+  o.log_rate = s.nonNegative("log_rate", o.log_rate);  // Hz; 0: every cycle
   if (s.has("measurement_noise")) o.measurement_noise = s["measurement_noise"].toBool();
   if (s.has("encoder")) {
     const Node e = s["encoder"];

@@ -1,6 +1,8 @@
 #pragma once
 // Logs and summaries of a simulated run:
-//  * log.csv: a header row, then one row per cycle; numbers in the shortest round-trip form
+//  * log.csv: a header row, then one row per cycle (with a log rate, simulation.log_rate or
+//    itasc run --log-rate: the first cycle of every period 1/rate, RowDecimator; the summary
+//    is still computed over every cycle); numbers in the shortest round-trip form
 //    (std::to_chars: the same in every locale), an empty field where there is no value.
 //    Columns: t; q_<joint>; qdot_<joint>; y_<constraint>; yd_<constraint>;
 //    chif_<feature>_<coordinate>; per laser feature spot_<f>_x|y|z (world position of the
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "itasc/io/row_decimator.hpp"
 #include "itasc/sim/simulator.hpp"
 
 namespace itasc {
@@ -29,6 +32,8 @@ class RunLog {
   /// Opens DIR/log.csv.partial (creating DIR). `write_csv` false: summary only (batches).
   RunLog(const Simulator& sim, const std::string& dir, bool write_csv = true, SummaryOptions opt = {});
   void record(const StepRecord& r);
+  /// Whether the last record() wrote a row to log.csv (the rows the view data follows).
+  bool wroteRow() const { return wrote_row_; }
   /// Writes summary.json and moves the files into place. Returns the summary as JSON text.
   std::string finish(const std::string& task_path);
   /// The summary without writing anything (for batches).
@@ -56,6 +61,8 @@ class RunLog {
   std::vector<char> buffer_;
   std::ofstream out_;
   std::vector<char> line_;
+  RowDecimator decimator_;  // log.csv's rows (simulation.log_rate)
+  bool wrote_row_ = false;
   // Accumulated statistics.
   struct Stat {
     double sum2 = 0, max = 0;

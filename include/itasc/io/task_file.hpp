@@ -11,6 +11,7 @@ namespace itasc {
 
 struct TaskFile {
   std::string path;  ///< the task file
+  std::string urdf;  ///< the robot's URDF file (robot.urdf, resolved against the task file's folder)
   Task task;
   SimulationOptions simulation;
 };

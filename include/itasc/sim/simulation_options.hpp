@@ -26,6 +26,7 @@ struct SimulationOptions {
   double duration = 16.0;  ///< simulated time (s)
   std::uint64_t seed = 1;  ///< seeds every noise source
   EncoderOptions encoder;  ///< the experiment's robot: q from encoders (section VI)
+  double log_rate = 0.0;   ///< rows of log.csv per simulated second (first cycle of each period); 0: every cycle
   bool measurement_noise = true;  ///< false: exact laser readings (tests)
   std::vector<SensorFault> faults;
 };
