@@ -28,8 +28,10 @@ add_custom_command(
   OUTPUT ${_dir}/viewer.js
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${_src}/src ${_dir}/src
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${_src}/test ${_dir}/test
-  COMMAND ${ITASC_NODE_EXECUTABLE} ${_dir}/node_modules/esbuild/bin/esbuild ${_dir}/src/main.js --bundle --minify
+  COMMAND ${_dir}/node_modules/.bin/esbuild ${_dir}/src/main.js --bundle --minify
           --format=iife --target=es2020 --legal-comments=eof --log-level=warning --outfile=${_dir}/viewer.js
+          --alias:three/examples/jsm/loaders/STLLoader.js=./src/no_meshes.js
+          --alias:three/examples/jsm/loaders/ColladaLoader.js=./src/no_meshes.js
   DEPENDS ${_dir}/node_modules/.itasc-npm-ci.stamp ${_sources}
   WORKING_DIRECTORY ${_dir}
   COMMENT "viewer: esbuild src/main.js -> viewer.js"

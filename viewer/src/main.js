@@ -43,12 +43,17 @@ function capsule(a, b, radius, material) {
   return mesh;
 }
 
+const timings = {};
+const mark = (name) => { timings[name] = Math.round(performance.now()); };
+
 function start() {
+  mark('script');
   const el = document.getElementById('itasc-data');
   if (!el) throw new Error('view.html: no data element');
   const data = decodeViewData(el.textContent);
   const { scene: meta, frames, times } = data;
   const hasTruth = data.has('obj_true');
+  mark('decoded');
 
   // --- renderer, camera, lights ---
   const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
@@ -82,14 +87,21 @@ function start() {
   mount.matrixAutoUpdate = false;
   mount.add(robot);
   robotLayer.add(mount);
-  const linkMat = new THREE.MeshStandardMaterial({ color: LINK_COLOUR, metalness: 0.2, roughness: 0.6 });
-  const jointMat = new THREE.MeshStandardMaterial({ color: JOINT_COLOUR, metalness: 0.2, roughness: 0.5 });
+  const linkMat = new THREE.MeshLambertMaterial({ color: LINK_COLOUR });
+  const jointMat = new THREE.MeshLambertMaterial({ color: JOINT_COLOUR });
+  // The URDF's colours (urdf-loader's Phong materials) as Lambert ones: one cheap shader for all.
+  const mats = new Map();
+  const lambert = (c) => {
+    const hex = c ? c.getHex() : LINK_COLOUR;
+    if (!mats.has(hex)) mats.set(hex, new THREE.MeshLambertMaterial({ color: hex }));
+    return mats.get(hex);
+  };
   for (const link of Object.values(robot.links)) {
     const visuals = link.children.filter((c) => c.isURDFVisual);
     let drawn = false;
     for (const v of visuals)
       v.traverse((o) => {
-        if (o.isMesh) { o.material = o.geometry.type === 'CylinderGeometry' ? jointMat : linkMat; drawn = true; }
+        if (o.isMesh) { o.material = lambert(o.material && o.material.color); drawn = true; }
       });
     if (drawn) continue;
     // No visual: a capsule from the link's origin to each child joint, a ball at the origin.
@@ -98,6 +110,7 @@ function start() {
       if (j.position.length() > 1e-4) link.add(capsule(new THREE.Vector3(), j.position.clone(), 0.03, linkMat));
     link.add(new THREE.Mesh(new THREE.SphereGeometry(0.04, 16, 12), jointMat));
   }
+  mark('robot');
   const baseLink = robot.links[meta.robot.base];
   if (!baseLink) throw new Error(`the URDF has no link '${meta.robot.base}'`);
   const jointNames = meta.robot.joints;
@@ -167,8 +180,8 @@ function start() {
       : new THREE.CylinderGeometry(s.radius, s.radius, s.x1 - s.x0, 48, 1, true)
           .rotateZ(-Math.PI / 2).translate((s.x0 + s.x1) / 2, 0, 0);  // axis along x of o1
     const mk = (colour, opacity, wire) => {
-      const mesh = new THREE.Mesh(geo, new THREE.MeshStandardMaterial({
-        color: colour, transparent: true, opacity, side: THREE.DoubleSide, depthWrite: false, roughness: 0.9, wireframe: wire }));
+      const mesh = new THREE.Mesh(geo, new THREE.MeshLambertMaterial({
+        color: colour, transparent: true, opacity, side: THREE.DoubleSide, depthWrite: false, wireframe: wire }));
       mesh.matrixAutoUpdate = false;
       return mesh;
     };
@@ -209,15 +222,20 @@ function start() {
     }
   }
 
+  mark('surfaces');
   // --- beams, spots and their paths ---
   const beamLayer = layer('beams');
   const pathLayer = layer('paths');
+  // A beam: a thin red cylinder from the laser to the spot (a 1-pixel line is lost under the axes).
+  const unitCyl = new THREE.CylinderGeometry(1, 1, 1, 10, 1).translate(0, 0.5, 0);
+  const laserBody = new THREE.CylinderGeometry(0.018, 0.018, 0.07, 20).rotateX(Math.PI / 2).translate(0, 0, -0.035);
+  const bodyMat = new THREE.MeshLambertMaterial({ color: 0x7a1f1f });
   const beams = lasers.map(({ f }, l) => {
-    const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.Float32BufferAttribute(new Float32Array(6), 3));
-    const beam = new THREE.Line(g, new THREE.LineBasicMaterial({ color: BEAM_COLOUR }));
-    beam.frustumCulled = false;
+    const beam = new THREE.Mesh(unitCyl, new THREE.MeshBasicMaterial({ color: BEAM_COLOUR, transparent: true }));
+    const body = new THREE.Mesh(laserBody, bodyMat);  // the laser: behind o2, along its beam (z)
+    body.matrixAutoUpdate = false;
     const dot = new THREE.Mesh(new THREE.SphereGeometry(0.012, 16, 12), new THREE.MeshBasicMaterial({ color: HEALTH_COLOURS[0] }));
+    beamLayer.add(body);
     beamLayer.add(beam, dot);
     const path = (name, dashed) => {
       const pts = new Float32Array(frames * 3);
@@ -236,7 +254,7 @@ function start() {
       pathLayer.add(line);
       return line;
     };
-    return { f, beam, dot, desired: data.has('dspot') ? path('dspot', true) : null,
+    return { f, beam, body, dot, desired: data.has('dspot') ? path('dspot', true) : null,
              actual: data.has('spot') ? path('spot', false) : null };
   });
 
@@ -322,12 +340,12 @@ function start() {
       else { const q = f1.subarray(12 * k, 12 * k + 12); to = new THREE.Vector3(q[9], q[10], q[11]); }  // no truth: the model's spot
       const hit = Number.isFinite(to.x);
       if (!hit) to = from.clone().add(new THREE.Vector3(p[2], p[5], p[8]).multiplyScalar(0.5));  // a miss: 0.5 m of the beam
-      const pos = b.beam.geometry.attributes.position;
-      pos.setXYZ(0, from.x, from.y, from.z);
-      pos.setXYZ(1, to.x, to.y, to.z);
-      pos.needsUpdate = true;
+      poseMatrix(p, b.body.matrix);
+      const d = new THREE.Vector3().subVectors(to, from);
+      b.beam.position.copy(from);
+      b.beam.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), d.clone().normalize());
+      b.beam.scale.set(0.0025, Math.max(d.length(), 1e-6), 0.0025);
       b.beam.material.opacity = hit ? 1 : 0.3;
-      b.beam.material.transparent = !hit;
       b.dot.visible = hit;
       b.dot.position.copy(to);
       const h = health ? health[k] : 0;
@@ -356,6 +374,7 @@ function start() {
   controls.enableDamping = false;
   const ui = buildUi({ data, meta, layers, hasTruth, times, frames, onSeek: (i) => { setFrame(i); render(); } });
   frameCamera();
+  mark('ui');
 
   function render() {
     renderer.render(scene, camera);
@@ -386,9 +405,16 @@ function start() {
 
   setFrame(0);
   render();
-  // The first frame is on screen at the next animation frame: its time since the navigation started.
+  mark('rendered');
+  // The first frame is painted in the frame of the next animation-frame callback; the callback
+  // after that one runs once it was produced: its time since the navigation started.
   let firstFrameMs = null;
-  requestAnimationFrame((now) => { firstFrameMs = performance.now(); last = now; requestAnimationFrame(tick); });
+  requestAnimationFrame(() => requestAnimationFrame((now) => {
+    firstFrameMs = performance.now();
+    mark('painted');
+    last = now;
+    requestAnimationFrame(tick);
+  }));
 
   // --- the tests' interface ---
   const readPixels = () => {
@@ -400,6 +426,7 @@ function start() {
   };
   window.itascView = {
     ready: true,
+    timings,
     frames,
     times: Array.from(times),
     hasTruth,
@@ -456,8 +483,11 @@ function start() {
   };
 }
 
+document.addEventListener('DOMContentLoaded', () => mark('domcontentloaded'));
+window.addEventListener('load', () => mark('load'));
 try {
   start();
+  mark('started');
 } catch (e) {
   document.body.innerHTML = `<pre style="color:#b00;font:14px monospace;padding:1em">itasc view: ${String(e && e.stack || e)}</pre>`;
   console.error('itasc view:', e);
