@@ -83,6 +83,7 @@ int runRun(const RunArgs& a) {
       throw ConfigError("--log-rate " + std::to_string(*a.log_rate) + ": must be a positive, finite number of rows per second");
     tf.simulation.log_rate = *a.log_rate;
   }
+  if (a.view) requireViewer();  // a build without the viewer says so before the run
   const auto sim_ptr = buildSimulator(tf);  // every configuration error surfaces before --out is touched
   Simulator& sim = *sim_ptr;
   if (a.draw_initial) {

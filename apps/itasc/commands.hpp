@@ -33,6 +33,8 @@ int runPlot(const std::string& dir);
 /// DIR/view.html, the browser replay (view.cpp). Throws ConfigError for a missing or cut-short
 /// log or view data, or a build without the viewer; then writes nothing.
 int runView(const std::string& dir);
+/// Throws ConfigError (what is missing and why) where this build has no viewer bundle.
+void requireViewer();
 int runBatch(const BatchArgs& a);
 int runDemo();
 

@@ -165,6 +165,8 @@ std::string findBundle() {
 }
 }  // namespace
 
+void requireViewer() { (void)findBundle(); }
+
 int runView(const std::string& dir) {
   using nlohmann::json;
   const std::string log_path = dir + "/log.csv", frames_path = dir + "/view_frames.csv",

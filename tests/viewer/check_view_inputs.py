@@ -78,6 +78,10 @@ expect_error(d, ["cut short"], "view data cut short")
 
 if viewer_off:
     expect_error(copy("viewer_off"), ["the viewer is not built", "ITASC_BUILD_VIEWER"], "a build without the viewer")
+    out = os.path.join(work, "run_view_off")
+    p = subprocess.run([itasc, "run", task, "--out", out, "--duration", "0.1", "--view"], capture_output=True, text=True)
+    check(p.returncode == 2 and "the viewer is not built" in p.stderr and not os.path.exists(out),
+          f"itasc run --view without the viewer: exit {p.returncode}, '{p.stderr.strip()}', nothing run or written")
 
 # --log-rate: one row per period; the summary still over every cycle.
 lr = os.path.join(work, "log_rate")

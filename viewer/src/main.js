@@ -155,12 +155,13 @@ function start() {
       const p = X.subarray(12 * s.o, 12 * s.o + 12);
       if (!finite12(p)) continue;
       const inv = poseMatrix(p, tmpM).invert();
-      for (const name of ['spot', 'dspot']) {
+      for (const name of ['spot', 'dspot', 'f1']) {
         const v = data.at(name, i);
         if (!v) continue;
         for (let l = 0; l < lasers.length; ++l) {
           if (lasers[l].f.o1 !== s.object) continue;
-          tmpV.set(v[3 * l], v[3 * l + 1], v[3 * l + 2]);
+          if (name === 'f1') { const o = 12 * lasers[l].k + 9; tmpV.set(v[o], v[o + 1], v[o + 2]); }  // the model's spot
+          else tmpV.set(v[3 * l], v[3 * l + 1], v[3 * l + 2]);
           if (!Number.isFinite(tmpV.x)) continue;
           tmpV.applyMatrix4(inv);
           const u = s.kind === 'plane' ? [tmpV.x, tmpV.y] : [tmpV.x, Math.atan2(-tmpV.y, tmpV.z)];
@@ -237,10 +238,12 @@ function start() {
     const dot = new THREE.Mesh(new THREE.SphereGeometry(0.012, 16, 12), new THREE.MeshBasicMaterial({ color: HEALTH_COLOURS[0] }));
     beamLayer.add(body);
     beamLayer.add(beam, dot);
+    const k = lasers[l].k;
     const path = (name, dashed) => {
       const pts = new Float32Array(frames * 3);
-      const v = name && data.has(name) ? data.ch[name].values : null;
-      for (let i = 0; i < frames; ++i) for (let c = 0; c < 3; ++c) pts[3 * i + c] = v ? v[i * 3 * lasers.length + 3 * l + c] : NaN;
+      const v = data.ch[name].values, w = data.ch[name].width;
+      const off = name === 'f1' ? 12 * k + 9 : 3 * l;  // f1: the model's spot (a log without truth)
+      for (let i = 0; i < frames; ++i) for (let c = 0; c < 3; ++c) pts[3 * i + c] = v[i * w + off + c];
       // A miss (NaN) would break the line: repeat the previous point there.
       for (let i = 0; i < frames; ++i)
         if (!Number.isFinite(pts[3 * i])) for (let c = 0; c < 3; ++c) pts[3 * i + c] = i > 0 ? pts[3 * i - 3 + c] : 0;
@@ -255,7 +258,7 @@ function start() {
       return line;
     };
     return { f, beam, body, dot, desired: data.has('dspot') ? path('dspot', true) : null,
-             actual: data.has('spot') ? path('spot', false) : null };
+             actual: path(data.has('spot') ? 'spot' : 'f1', false) };
   });
 
   // --- one frame ---

@@ -40,8 +40,9 @@ export function buildUi({ data, meta, layers, hasTruth, times, frames, onSeek })
     <div class="sub">${esc(meta.robot.name)} · ${frames} frames over ${T.toFixed(2)} s (of ${data.scene.dt_s * 1000} ms cycles)</div>
     <div class="sub">${hasTruth ? '<span class="sw" style="background:#6a8f6a"></span>true surfaces ' : 'no truth in this log: estimates only '}
     <span class="sw" style="background:#e08a1e;opacity:.6"></span>estimated, ±2σ</div>
-    <div class="sub"><span class="sw" style="border-top:2px dashed #303030;height:0"></span>desired spot path
-    <span class="sw" style="border-top:2px solid #1f5fbf;height:0"></span>actual</div>
+    <div class="sub">${data.has('dspot') ? '<span class="sw" style="border-top:2px dashed #303030;height:0"></span>desired spot path ' : ''}
+    <span class="sw" style="border-top:2px solid #1f5fbf;height:0"></span>${data.has('spot') ? 'actual (the true spot)' : 'spot of the model (no truth)'}
+    <span class="sw" style="border-top:3px solid #ff2020;height:0"></span>beam</div>
     <div id="health"></div>
     <div class="sub">feature health: ${HEALTH.map((h, k) => `<span class="chip" style="background:${HEALTH_COLOURS[k]}"></span>${h}`).join('')}
     ${data.healthSource === 'derived' ? '<br>(derived from the readings and the cycle health: this log has no per-feature health)' : ''}</div>`;
@@ -89,7 +90,7 @@ export function buildUi({ data, meta, layers, hasTruth, times, frames, onSeek })
   cv.style.height = `${H}px`;
   plotBox.appendChild(cv);
   if (est.length) document.body.appendChild(plotBox);
-  const ctx = cv.getContext('2d');
+  const ctx = cv.getContext('2d', { willReadFrequently: true });  // a CPU canvas: no GPU raster of its paths (slow in SwiftShader)
   const series = est.map((u) => {
     const k = (u.unit === 'rad') ? 180 / Math.PI : 1;
     const e = data.column('est', `est_${u.name}`), s = data.column('sigma', `sigma_${u.name}`);
@@ -146,7 +147,8 @@ export function buildUi({ data, meta, layers, hasTruth, times, frames, onSeek })
       ctx.fillStyle = '#5a6472';
       const f = (v) => (Math.abs(v) >= 100 ? v.toFixed(0) : v.toFixed(3));
       ctx.fillText(`${f(sr.e[i] * sr.k)} ${sr.unit}`, 2, y0 + 25);
-      ctx.fillText(`±${f(2 * sr.s[i] * sr.k)}`, 2, y0 + 37);
+      const s2 = 2 * sr.s[i] * sr.k;
+      ctx.fillText(`±${Math.abs(s2) >= 0.01 ? f(s2) : s2.toPrecision(2)} (2σ)`, 2, y0 + 37);
     });
     ctx.fillStyle = '#5a6472';
     ctx.fillText(`${t0.toFixed(0)} s`, 70, H - 2);
