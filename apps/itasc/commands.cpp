@@ -80,7 +80,11 @@ int runRun(const RunArgs& a) {
   TaskFile tf = loadWithOverrides(a.task, a.seed, a.dt, a.duration);
   if (a.log_rate) {
     if (!(std::isfinite(*a.log_rate) && *a.log_rate > 0))
-      throw ConfigError("--log-rate " + std::to_string(*a.log_rate) + ": must be a positive, finite number of rows per second");
+    {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", *a.log_rate);
+      throw ConfigError(std::string("--log-rate ") + buf + ": must be a positive, finite number of rows per second");
+    }
     tf.simulation.log_rate = *a.log_rate;
   }
   if (a.view) requireViewer();  // a build without the viewer says so before the run

@@ -24,7 +24,9 @@ TEST(RowDecimator, KeepsTheFirstCycleOfEveryPeriodAndAtMostRatePerSecond) {
       if (!d.keep(t)) continue;
       ++kept;
       ++per_second[static_cast<long>(std::floor(t + 1e-9))];
-      if (last >= 0) EXPECT_LE(t - last, 1.0 / rate + 1e-3 + 1e-12) << "rate " << rate << ", t " << t;
+      if (last >= 0) {
+        EXPECT_LE(t - last, 1.0 / rate + 1e-3 + 1e-12) << "rate " << rate << ", t " << t;
+      }
       last = t;
     }
     for (const auto& [s, n] : per_second) EXPECT_LE(n, static_cast<int>(rate)) << "rate " << rate << ", second " << s;

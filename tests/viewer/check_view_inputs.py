@@ -106,5 +106,42 @@ rc = subprocess.run([itasc, "run", task, "--out", os.path.join(work, "bad_rate")
 check(rc.returncode == 2 and "--log-rate" in rc.stderr and not os.path.exists(os.path.join(work, "bad_rate")),
       f"--log-rate 0 refused: exit {rc.returncode}, '{rc.stderr.strip()}'")
 
+if not viewer_off:
+    # The view of a decimated log.
+    rc, err = view(lr)
+    check(rc == 0 and os.path.exists(os.path.join(lr, "view.html")), f"itasc view of the --log-rate 50 run: exit {rc} {err}")
+
+    # Per-feature health columns (the loop-failure issue's health_<feature>) are read where present.
+    import base64
+    import re
+    import struct
+    d = copy("health_columns")
+    with open(os.path.join(d, "log.csv")) as f:
+        lines = f.read().splitlines()
+    states = ["ok", "degraded", "dropped", "re-acquiring", "held"]
+    out = [lines[0] + ",health_a,health_b"]
+    for k, line in enumerate(lines[1:]):
+        out.append(line + "," + states[k % 5] + "," + states[(k // 7) % 5])
+    with open(os.path.join(d, "log.csv"), "w") as f:
+        f.write("\n".join(out) + "\n")
+    rc, err = view(d)
+    with open(os.path.join(d, "view.html")) as f:
+        html = f.read()
+    data = json.loads(re.search(r'id="itasc-data">(.*?)</script>', html, re.S).group(1))
+    h = data["channels"]["health"]
+    codes = struct.unpack("<%df" % (data["frames"] * 2), base64.b64decode(h["data"]))
+    t = struct.unpack("<%dd" % data["frames"], base64.b64decode(data["channels"]["t"]["data"]))
+    rows = {float(line.split(",", 1)[0]): k for k, line in enumerate(lines[1:])}
+    want = []
+    for ti in t:
+        k = rows[ti]
+        want += [k % 5, (k // 7) % 5]
+    check(rc == 0 and data["health_source"] == "log" and list(codes) == want,
+          f"health_<feature> columns read: source {data['health_source']}, {data['frames']} frames, codes as logged: {list(codes) == want}")
+    with open(os.path.join(d, "log.csv"), "w") as f:
+        f.write("\n".join([out[0]] + [out[1].rsplit(",", 1)[0] + ",broken"] + out[2:]) + "\n")
+    os.remove(os.path.join(d, "view.html"))
+    expect_error(d, ["health_b = 'broken'", "expected ok, degraded, dropped, re-acquiring or held"], "a health column with an unknown state")
+
 print("check_view_inputs: " + ("FAILED" if failures else "passed"))
 sys.exit(1 if failures else 0)

@@ -6,7 +6,7 @@ const CSS = `
 html,body{margin:0;height:100%;overflow:hidden;font:13px/1.35 system-ui,-apple-system,"Segoe UI",sans-serif;color:#1d2430;background:#f4f5f7}
 canvas{display:block}
 .panel{position:absolute;background:rgba(255,255,255,.92);border:1px solid #d0d4da;border-radius:6px;padding:8px 10px;box-shadow:0 1px 3px rgba(0,0,0,.08)}
-#info{left:10px;top:10px;max-width:340px}
+#info{left:10px;top:10px;max-width:400px}
 #info h1{font-size:14px;margin:0 0 4px}
 #info .sub{color:#5a6472;font-size:12px}
 .chip{display:inline-block;width:10px;height:10px;border-radius:50%;margin:0 4px 0 8px;vertical-align:-1px}
@@ -83,7 +83,7 @@ export function buildUi({ data, meta, layers, hasTruth, times, frames, onSeek })
 
   // --- the estimates' plot: one row per estimated coordinate ---
   const est = meta.uncertainty.filter((u) => u.estimated && data.has('est'));
-  const rowH = 46, W = 330, H = Math.max(1, est.length) * rowH + 14;
+  const rowH = 46, W = 344, H = Math.max(1, est.length) * rowH + 14;
   const plotBox = el('div', { id: 'plot', className: 'panel' });
   const cv = el('canvas', { width: W * 2, height: H * 2 });
   cv.style.width = `${W}px`;
@@ -108,7 +108,7 @@ export function buildUi({ data, meta, layers, hasTruth, times, frames, onSeek })
     return { u, k, e, s, t, lo: Math.max(lo, elo - m), hi: Math.min(hi, ehi + m), unit: u.unit === 'rad' ? '°' : 'm' };
   });
   const t0 = times[0], t1 = times[frames - 1];
-  const X = (t) => 70 + ((t - t0) / Math.max(t1 - t0, 1e-9)) * (W - 78);
+  const X = (t) => 84 + ((t - t0) / Math.max(t1 - t0, 1e-9)) * (W - 92);
   function drawPlot(i) {
     if (!est.length) return;
     ctx.setTransform(2, 0, 0, 2, 0, 0);
@@ -119,7 +119,7 @@ export function buildUi({ data, meta, layers, hasTruth, times, frames, onSeek })
       const Y = (v) => y0 + h - ((v * sr.k - sr.lo) / Math.max(sr.hi - sr.lo, 1e-12)) * h;
       ctx.save();
       ctx.beginPath();
-      ctx.rect(70, y0, W - 78, h);
+      ctx.rect(84, y0, W - 92, h);
       ctx.clip();
       ctx.fillStyle = 'rgba(224,138,30,0.22)';
       ctx.beginPath();
@@ -141,7 +141,7 @@ export function buildUi({ data, meta, layers, hasTruth, times, frames, onSeek })
       ctx.stroke();
       ctx.restore();
       ctx.strokeStyle = '#c8ccd2';
-      ctx.strokeRect(70, y0, W - 78, h);
+      ctx.strokeRect(84, y0, W - 92, h);
       ctx.fillStyle = '#1d2430';
       ctx.fillText(sr.u.name, 2, y0 + 12);
       ctx.fillStyle = '#5a6472';
@@ -151,7 +151,7 @@ export function buildUi({ data, meta, layers, hasTruth, times, frames, onSeek })
       ctx.fillText(`±${Math.abs(s2) >= 0.01 ? f(s2) : s2.toPrecision(2)} (2σ)`, 2, y0 + 37);
     });
     ctx.fillStyle = '#5a6472';
-    ctx.fillText(`${t0.toFixed(0)} s`, 70, H - 2);
+    ctx.fillText(`${t0.toFixed(0)} s`, 84, H - 2);
     ctx.fillText(`${t1.toFixed(0)} s`, W - 30, H - 2);
     ctx.fillText(`estimate, ±2σ${hasTruth ? ', true (dashed)' : ''}`, 120, H - 2);
     const x = X(times[i]);
