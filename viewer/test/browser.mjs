@@ -1,7 +1,8 @@
 // The replay in a real browser: Debian's chromium, headless, with SwiftShader (no GPU), driven
 // by puppeteer-core. Usage:
 //   node test/browser.mjs RUN_DIR OUT_DIR [--no-truth]
-// RUN_DIR holds view.html and view_frames.csv. Checks: the first frame within 2 s of the load;
+// RUN_DIR holds view.html and view_frames.csv. Checks: the first frame within 2 s of the load
+// (median of 3 loads; --no-truth: one load, the time reported, not checked);
 // screenshots at t = 0 and t = 8 s into OUT_DIR (not blank: grey-level variance above a
 // threshold; the robot's pixels differ between them); no console errors; no request but
 // file:, data:, blob:; the link poses of the page (urdf-loader) at 5 logged times equal those
@@ -65,7 +66,8 @@ try {
   firsts.sort((x, y) => x - y);
   const marks = await page.evaluate(() => JSON.stringify(window.itascView.timings));
   const median = firsts[(firsts.length - 1) >> 1];
-  check(median <= 2000, `first frame painted ${median.toFixed(0)} ms after the navigation started (median of ${firsts.map((x) => x.toFixed(0)).join(', ')} ms; at most 2000 ms; last load's marks ${marks})`);
+  // The limit is checked on the fig3 run (median of 3 loads); the run without truth reports its time.
+  (noTruth ? (ok, what) => console.log(`info ${what}`) : check)(median <= 2000, `first frame painted ${median.toFixed(0)} ms after the navigation started (median of ${firsts.map((x) => x.toFixed(0)).join(', ')} ms; at most 2000 ms; last load's marks ${marks})`);
   check(v.hasTruth === !noTruth, `truth ${v.hasTruth ? 'drawn' : 'absent'} (surfaces: ${JSON.stringify(v.surfaces)})`);
 
   const shot = async (t, name) => {
