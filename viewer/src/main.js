@@ -430,6 +430,7 @@ function start() {
   window.itascView = {
     ready: true,
     timings,
+    programs: () => renderer.info.programs.map((p) => p.name || p.cacheKey.slice(0, 40)),
     frames,
     times: Array.from(times),
     hasTruth,

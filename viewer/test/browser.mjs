@@ -2,7 +2,7 @@
 // by puppeteer-core. Usage:
 //   node test/browser.mjs RUN_DIR OUT_DIR [--no-truth]
 // RUN_DIR holds view.html and view_frames.csv. Checks: the first frame within 2 s of the load
-// (median of 3 loads; --no-truth: one load, the time reported, not checked);
+// (median of 5 loads; --no-truth: one load, the time reported, not checked);
 // screenshots at t = 0 and t = 8 s into OUT_DIR (not blank: grey-level variance above a
 // threshold; the robot's pixels differ between them); no console errors; no request but
 // file:, data:, blob:; the link poses of the page (urdf-loader) at 5 logged times equal those
@@ -55,9 +55,9 @@ try {
     surfaces: window.itascView.surfaces, health: window.itascView.healthSource }));
   check(v.ready, `the page starts (${v.error || `${v.frames} frames, health ${v.health}`})`);
   if (!v.ready) throw new Error(v.error);
-  // The first frame: median of three loads (the machine may be shared), from the navigation's start.
+  // The first frame: median of five loads (the machine may be shared), from the navigation's start.
   const firsts = [v.first];
-  for (let k = 0; k < (noTruth ? 0 : 2); ++k) {  // (the run without truth: one load)
+  for (let k = 0; k < (noTruth ? 0 : 4); ++k) {  // five loads (the run without truth: one)
     await page.reload({ waitUntil: 'load' });
     await page.waitForFunction('window.itascView !== undefined && (!window.itascView.ready || window.itascView.firstFrameMs !== null)',
                                { timeout: 20000 });
@@ -66,7 +66,7 @@ try {
   firsts.sort((x, y) => x - y);
   const marks = await page.evaluate(() => JSON.stringify(window.itascView.timings));
   const median = firsts[(firsts.length - 1) >> 1];
-  // The limit is checked on the fig3 run (median of 3 loads); the run without truth reports its time.
+  // The limit is checked on the fig3 run (median of 5 loads); the run without truth reports its time.
   (noTruth ? (ok, what) => console.log(`info ${what}`) : check)(median <= 2000, `first frame painted ${median.toFixed(0)} ms after the navigation started (median of ${firsts.map((x) => x.toFixed(0)).join(', ')} ms; at most 2000 ms; last load's marks ${marks})`);
   check(v.hasTruth === !noTruth, `truth ${v.hasTruth ? 'drawn' : 'absent'} (surfaces: ${JSON.stringify(v.surfaces)})`);
 
