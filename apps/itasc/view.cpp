@@ -286,10 +286,10 @@ int runView(const std::string& dir) {
 
   // Feature health: the log's health_<feature> columns where it has them (ok, degraded,
   // dropped, re-acquiring, held). Where it has not (logs before per-feature health), derived
-  // from what it has: held when the cycle failed (health 2: the robot is held), dropped when
-  // one of the feature's readings z_<m> is missing, re-acquiring for 0.5 s after its readings
-  // came back, degraded when the cycle was degraded (health 1), else ok. The rule is the
-  // page's legend's too ("derived").
+  // from what it has, in this order: dropped when one of the feature's readings z_<m> is
+  // missing, held when the cycle failed (health 2: the robot is held, e.g. by the watchdog for
+  // another feature's reading), re-acquiring for 0.5 s after its readings came back, degraded
+  // when the cycle was degraded (health 1), else ok. The page says "derived".
   std::string health_source = "log";
   {
     bool from_log = true;
@@ -330,8 +330,8 @@ int runView(const std::string& dir) {
           if (was_dropped[k] && !dropped) back_at[k] = t;
           was_dropped[k] = dropped;
           int code = kOk;
-          if (h == 2) code = kHeld;
-          else if (dropped) code = kDropped;
+          if (dropped) code = kDropped;
+          else if (h == 2) code = kHeld;
           else if (t - back_at[k] < 0.5) code = kReacquiring;
           else if (h == 1) code = kDegraded;
           flat[i * nf + k] = code;

@@ -235,7 +235,7 @@ function start() {
     const beam = new THREE.Mesh(unitCyl, new THREE.MeshBasicMaterial({ color: BEAM_COLOUR, transparent: true }));
     const body = new THREE.Mesh(laserBody, bodyMat);  // the laser: behind o2, along its beam (z)
     body.matrixAutoUpdate = false;
-    const dot = new THREE.Mesh(new THREE.SphereGeometry(0.012, 16, 12), new THREE.MeshBasicMaterial({ color: HEALTH_COLOURS[0] }));
+    const dot = new THREE.Mesh(new THREE.SphereGeometry(0.016, 16, 12), new THREE.MeshBasicMaterial({ color: HEALTH_COLOURS[0] }));
     beamLayer.add(body);
     beamLayer.add(beam, dot);
     const k = lasers[l].k;
