@@ -182,7 +182,8 @@ function start() {
           .rotateZ(-Math.PI / 2).translate((s.x0 + s.x1) / 2, 0, 0);  // axis along x of o1
     const mk = (colour, opacity, wire) => {
       const mesh = new THREE.Mesh(geo, new THREE.MeshLambertMaterial({
-        color: colour, transparent: true, opacity, side: THREE.DoubleSide, depthWrite: false, wireframe: wire }));
+        color: colour, transparent: true, opacity, side: THREE.DoubleSide, depthWrite: false, wireframe: wire,
+        forceSinglePass: true }));  // one pass, one shader program (fewer to compile for the first frame)
       mesh.matrixAutoUpdate = false;
       return mesh;
     };
@@ -232,7 +233,7 @@ function start() {
   const laserBody = new THREE.CylinderGeometry(0.018, 0.018, 0.07, 20).rotateX(Math.PI / 2).translate(0, 0, -0.035);
   const bodyMat = new THREE.MeshLambertMaterial({ color: 0x7a1f1f });
   const beams = lasers.map(({ f }, l) => {
-    const beam = new THREE.Mesh(unitCyl, new THREE.MeshBasicMaterial({ color: BEAM_COLOUR, transparent: true }));
+    const beam = new THREE.Mesh(unitCyl, new THREE.MeshBasicMaterial({ color: BEAM_COLOUR }));
     const body = new THREE.Mesh(laserBody, bodyMat);  // the laser: behind o2, along its beam (z)
     body.matrixAutoUpdate = false;
     const dot = new THREE.Mesh(new THREE.SphereGeometry(0.016, 16, 12), new THREE.MeshBasicMaterial({ color: HEALTH_COLOURS[0] }));
@@ -348,7 +349,7 @@ function start() {
       b.beam.position.copy(from);
       b.beam.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), d.clone().normalize());
       b.beam.scale.set(0.0025, Math.max(d.length(), 1e-6), 0.0025);
-      b.beam.material.opacity = hit ? 1 : 0.3;
+      b.beam.material.color.set(hit ? BEAM_COLOUR : 0xf0b0b0);  // a miss: pale (opaque: no extra shader)
       b.dot.visible = hit;
       b.dot.position.copy(to);
       const h = health ? health[k] : 0;
@@ -430,7 +431,7 @@ function start() {
   window.itascView = {
     ready: true,
     timings,
-    programs: () => renderer.info.programs.map((p) => p.name || p.cacheKey.slice(0, 40)),
+    programs: () => renderer.info.programs.map((p) => p.cacheKey),
     frames,
     times: Array.from(times),
     hasTruth,
