@@ -7,6 +7,7 @@
 # Included from the top-level CMakeLists.txt when ITASC_VIEWER_ENABLED (npm and node found, the
 # registry reachable or the packages already installed in this build tree).
 
+include(GNUInstallDirs)  # (the top level includes it after this directory)
 set(_src ${CMAKE_CURRENT_SOURCE_DIR})
 set(_dir ${ITASC_VIEWER_DIR})
 file(GLOB _sources CONFIGURE_DEPENDS ${_src}/src/*.js ${_src}/test/*.mjs)
