@@ -17,6 +17,7 @@
 #include "itasc/io/run_log.hpp"
 #include "itasc/io/task_describe.hpp"
 #include "itasc/io/task_file.hpp"
+#include "itasc/io/view_log.hpp"
 #include "itasc/kinematics/urdf_loader.hpp"
 
 namespace itasc::cli {
@@ -76,7 +77,17 @@ TaskFile loadWithOverrides(const std::string& task, const std::optional<std::uin
 }  // namespace
 
 int runRun(const RunArgs& a) {
-  const TaskFile tf = loadWithOverrides(a.task, a.seed, a.dt, a.duration);
+  TaskFile tf = loadWithOverrides(a.task, a.seed, a.dt, a.duration);
+  if (a.log_rate) {
+    if (!(std::isfinite(*a.log_rate) && *a.log_rate > 0))
+    {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", *a.log_rate);
+      throw ConfigError(std::string("--log-rate ") + buf + ": must be a positive, finite number of rows per second");
+    }
+    tf.simulation.log_rate = *a.log_rate;
+  }
+  if (a.view) requireViewer();  // a build without the viewer says so before the run
   const auto sim_ptr = buildSimulator(tf);  // every configuration error surfaces before --out is touched
   Simulator& sim = *sim_ptr;
   if (a.draw_initial) {
@@ -86,7 +97,12 @@ int runRun(const RunArgs& a) {
                    redraws);
   }
   RunLog log(sim, a.out);
-  sim.run([&](const StepRecord& r) { log.record(r); });
+  ViewLog view(sim, a.out, tf.urdf);  // the view data: at most 60 of log.csv's rows per second
+  sim.run([&](const StepRecord& r) {
+    log.record(r);
+    if (log.wroteRow()) view.record(r);
+  });
+  view.finish();
   log.finish(a.task);
   if (!a.quiet) {
     for (const auto& w : log.warnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
@@ -95,6 +111,7 @@ int runRun(const RunArgs& a) {
   if (!a.quiet) std::printf("itasc: ran '%s' (%.3g s at dt = %.3g s): log in %s/log.csv, summary in %s/summary.json\n",
                             tf.task.name.c_str(), tf.simulation.duration, tf.simulation.dt, a.out.c_str(), a.out.c_str());
   if (a.plot) (void)runPlot(a.out);
+  if (a.view) (void)runView(a.out);
   // The task was not served: the robot held in more than kNotServedFraction of the cycles.
   if (log.heldFraction() > kNotServedFraction) {
     std::fprintf(stderr, "itasc: %s: task '%s' not served: the robot held in %.1f%% of the cycles (more than %.0f%%)%s\n",

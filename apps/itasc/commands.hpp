@@ -20,8 +20,8 @@ constexpr double kNotServedFraction = 0.10;
 struct RunArgs {
   std::string task, out;
   std::optional<std::uint64_t> seed;
-  std::optional<double> dt, duration;
-  bool plot = false, quiet = false, draw_initial = false, allow_failures = false;
+  std::optional<double> dt, duration, log_rate;
+  bool plot = false, quiet = false, draw_initial = false, view = false, allow_failures = false;
 };
 struct BatchArgs {
   std::string task, out;
@@ -36,6 +36,11 @@ int runDescribe(const DescribeArgs& a);
 int runCheck(const std::string& task);
 int runRun(const RunArgs& a);
 int runPlot(const std::string& dir);
+/// DIR/view.html, the browser replay (view.cpp). Throws ConfigError for a missing or cut-short
+/// log or view data, or a build without the viewer; then writes nothing.
+int runView(const std::string& dir);
+/// Throws ConfigError (what is missing and why) where this build has no viewer bundle.
+void requireViewer();
 int runBatch(const BatchArgs& a);
 int runDemo();
 
