@@ -18,6 +18,26 @@ option(ITASC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(ITASC_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(ITASC_EIGEN_NO_MALLOC "Compile with EIGEN_RUNTIME_NO_MALLOC so tests can forbid Eigen allocation" ON)
 
+# The Python module `itasc` (python/, pybind11): on when pybind11 is found, off in the sanitizer
+# and fuzzing builds (an instrumented extension cannot load into a plain python3). The
+# interpreter is Debian's /usr/bin/python3 when it exists (NumPy, pytest and PyKDL are Debian
+# packages; a pyenv python3 earlier on PATH has none of them); -DPython_EXECUTABLE=... overrides.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the itasc module and its tests")
+endif()
+set(_itasc_python_default OFF)
+if(NOT ITASC_SANITIZE AND NOT ITASC_BUILD_FUZZERS)
+  find_package(Python 3.8 COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG QUIET)
+    if(pybind11_FOUND)
+      set(_itasc_python_default ON)
+    endif()
+  endif()
+endif()
+option(ITASC_BUILD_PYTHON "Build the Python module itasc into build/python (pybind11)" ${_itasc_python_default})
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_library(itasc_warnings INTERFACE)
@@ -60,6 +80,9 @@ if(ITASC_BUILD_BENCHMARKS)
 endif()
 if(ITASC_BUILD_EXAMPLES AND ITASC_BUILD_TESTS)
   add_subdirectory(examples)
+endif()
+if(ITASC_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # --- install and package config -----------------------------------------------------------------

@@ -3,4 +3,5 @@ find_package(benchmark REQUIRED)
 add_executable(itasc_bench bench_main.cpp bench_kinematics.cpp bench_cycle.cpp bench_scaling.cpp bench_bounds.cpp peer_stack.cpp)
 target_link_libraries(itasc_bench PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL benchmark::benchmark itasc_warnings)
 target_include_directories(itasc_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/tests/unit)
-target_compile_definitions(itasc_bench PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(itasc_bench PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           $<$<BOOL:${ITASC_EIGEN_NO_MALLOC}>:EIGEN_RUNTIME_NO_MALLOC>)

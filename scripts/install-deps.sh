@@ -16,6 +16,8 @@ packages=(
   liborocos-kdl-dev        # reference kinematics (tests and benchmarks only)
   liborocos-bfl-dev        # reference EKF (benchmarks and tests only)
   python3-matplotlib python3-numpy  # `itasc plot`
+  pybind11-dev python3-dev python3-pytest  # the Python module `itasc` (python/) and its tests
+  python3-pykdl            # reference kinematics for the Python tests (tests/python)
 )
 
 missing=()

@@ -41,6 +41,9 @@ target_include_directories(itasc PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(itasc PUBLIC cxx_std_20)
 target_link_libraries(itasc PUBLIC Eigen3::Eigen PRIVATE yaml-cpp PkgConfig::URDFDOM $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:itasc_warnings>)
+# EIGEN_RUNTIME_NO_MALLOC is for our tests (they forbid allocation around a cycle): the library
+# and the test and benchmark programs are compiled with it, but it is not part of the public
+# interface (an installed consumer or the Python module does not get it).
 if(ITASC_EIGEN_NO_MALLOC)
-  target_compile_definitions(itasc PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_definitions(itasc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 endif()

@@ -25,7 +25,8 @@ add_executable(itasc_tests
 )
 target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main itasc_warnings)
 target_include_directories(itasc_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/tests/unit)
-target_compile_definitions(itasc_tests PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(itasc_tests PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           $<$<BOOL:${ITASC_EIGEN_NO_MALLOC}>:EIGEN_RUNTIME_NO_MALLOC>)
 # Monte-Carlo tests (names containing MonteCarlo) carry the label `statistical` instead: they
 # run in the README's test command; the sanitizer stage of .ci/run leaves them out (-LE statistical).
 gtest_discover_tests(itasc_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*MonteCarlo*" PROPERTIES LABELS unit)

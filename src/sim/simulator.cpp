@@ -32,6 +32,14 @@ Simulator::Simulator(const Task& task, const SimulationOptions& options)
   spot_.assign(static_cast<std::size_t>(t.numFeatures()), Eigen::Vector3d::Constant(kNaN));
   spot_surface_.assign(static_cast<std::size_t>(t.numFeatures()), Eigen::Vector2d::Constant(kNaN));
   laser_distance_.assign(static_cast<std::size_t>(t.numFeatures()), kNaN);
+  steps_ = static_cast<long>(std::floor(options_.duration / options_.dt + 0.5));
+  rec_.q = &q_;
+  rec_.q_meas = &q_meas_;
+  rec_.qdot = &qdot_;
+  rec_.z = &z_;
+  rec_.chiu_true = &chiu_true_;
+  rec_.spot = &spot_;
+  rec_.spot_surface = &spot_surface_;
 }
 
 void Simulator::sense(double time) {
@@ -78,42 +86,47 @@ void Simulator::sense(double time) {
   }
 }
 
-void Simulator::run(const std::function<void(const StepRecord&)>& record) {
+void Simulator::measure() {
   const Task& t = controller_.task();
-  const auto steps = static_cast<long>(std::floor(options_.duration / options_.dt + 0.5));
-  std::normal_distribution<double> gauss(0.0, 1.0);
+  sense(time());
   const EncoderOptions& enc = options_.encoder;
-  StepRecord rec;
-  rec.q = &q_;
-  rec.q_meas = &q_meas_;
-  rec.qdot = &qdot_;
-  rec.z = &z_;
-  rec.chiu_true = &chiu_true_;
-  rec.spot = &spot_;
-  rec.spot_surface = &spot_surface_;
-  for (long k = 0; k <= steps; ++k) {
-    const double time = static_cast<double>(k) * options_.dt;
-    sense(time);
-    for (int i = 0; i < t.numJoints(); ++i) {
-      double v = q_[i];
-      if (enc.noise > 0) v += enc.noise * gauss(rng_);
-      if (enc.resolution > 0) v = enc.resolution * std::round(v / enc.resolution);
-      q_meas_[i] = v;
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    rec.status = controller_.step(time, q_meas_, z_, qdot_);
-    const auto t1 = std::chrono::steady_clock::now();
-    rec.t = time;
-    rec.step_seconds = std::chrono::duration<double>(t1 - t0).count();
-    record(rec);
-    // The true world moves on: the robot follows qdot (eq. 14), moving objects move.
-    q_.noalias() += options_.dt * qdot_;
-    for (int i = 0; i < t.numUncertain(); ++i) {
-      const auto& u = t.uncertainty[static_cast<std::size_t>(i)];
-      if (u.model == UncertaintyModel::Velocity) chiu_true_[i] += u.velocity * options_.dt;
-      if (u.model != UncertaintyModel::Constant && u.process_noise > 0)
-        chiu_true_[i] += u.process_noise * std::sqrt(options_.dt) * gauss(rng_);
-    }
+  for (int i = 0; i < t.numJoints(); ++i) {
+    double v = q_[i];
+    if (enc.noise > 0) v += enc.noise * gauss_(rng_);
+    if (enc.resolution > 0) v = enc.resolution * std::round(v / enc.resolution);
+    q_meas_[i] = v;
+  }
+}
+
+void Simulator::apply(const Eigen::VectorXd& qdot) {
+  const Task& t = controller_.task();
+  // The true world moves on: the robot follows qdot (eq. 14), moving objects move.
+  q_.noalias() += options_.dt * qdot;
+  for (int i = 0; i < t.numUncertain(); ++i) {
+    const auto& u = t.uncertainty[static_cast<std::size_t>(i)];
+    if (u.model == UncertaintyModel::Velocity) chiu_true_[i] += u.velocity * options_.dt;
+    if (u.model != UncertaintyModel::Constant && u.process_noise > 0)
+      chiu_true_[i] += u.process_noise * std::sqrt(options_.dt) * gauss_(rng_);
+  }
+  ++k_;
+}
+
+bool Simulator::step(const std::function<void(const StepRecord&)>& record) {
+  if (done()) return false;
+  const double time = this->time();
+  measure();
+  const auto t0 = std::chrono::steady_clock::now();
+  rec_.status = controller_.step(time, q_meas_, z_, qdot_);
+  const auto t1 = std::chrono::steady_clock::now();
+  rec_.t = time;
+  rec_.step_seconds = std::chrono::duration<double>(t1 - t0).count();
+  record(rec_);
+  apply(qdot_);
+  return true;
+}
+
+void Simulator::run(const std::function<void(const StepRecord&)>& record) {
+  while (step(record)) {
   }
 }
 

@@ -31,6 +31,9 @@ class RunLog {
   void record(const StepRecord& r);
   /// Writes summary.json and moves the files into place. Returns the summary as JSON text.
   std::string finish(const std::string& task_path);
+  /// Hands the CSV rows written so far to the file (a reader that follows a run: the Python
+  /// module's Simulator.log()).
+  void flush() { if (csv_) out_.flush(); }
   /// The summary without writing anything (for batches).
   std::string summaryJson(const std::string& task_path) const;
 

@@ -35,8 +35,30 @@ class Simulator {
   /// Configuration time: builds the controller and the true world. Throws ConfigError.
   Simulator(const Task& task, const SimulationOptions& options);
 
-  /// Runs from t = 0 to the duration; calls `record` after every cycle.
+  /// Runs the remaining cycles (from t = 0 unless step() was called) to the duration; calls
+  /// `record` after every cycle.
   void run(const std::function<void(const StepRecord&)>& record);
+
+  /// One cycle of run(): sense at time(), the controller's step, `record`, the world moves on by
+  /// dt. Returns false (and does nothing) once every cycle has run. A loop of step() gives the
+  /// same cycles, bit for bit, as run().
+  bool step(const std::function<void(const StepRecord&)>& record);
+  /// Cycles of a run: round(duration / dt) + 1 (t = 0 .. duration).
+  long cycles() const { return steps_ + 1; }
+  /// Index of the next cycle (0 .. cycles()); its time is cycle() * dt.
+  long cycle() const { return k_; }
+  double time() const { return static_cast<double>(k_) * options_.dt; }
+  bool done() const { return k_ > steps_; }
+
+  /// The plant alone, for a controller of one's own (the Python control loop): measure() senses
+  /// at time() (laser readings and encoder values, with the noise of run(), in the same order),
+  /// apply(qdot) moves the true world on by dt and counts the cycle. The simulator's own
+  /// controller is not stepped. Precondition of apply: qdot.size() == numJoints().
+  void measure();
+  void apply(const Eigen::VectorXd& qdot);
+  const Eigen::VectorXd& measuredJoints() const { return q_meas_; }
+  const Eigen::VectorXd& readings() const { return z_; }
+  const Eigen::VectorXd& trueJoints() const { return q_; }
 
   Controller& controller() { return controller_; }
   const Controller& controller() const { return controller_; }
@@ -60,6 +82,9 @@ class Simulator {
   std::vector<Eigen::Vector2d> spot_surface_;
   std::vector<double> laser_distance_;  // per feature, NaN if none
   std::mt19937_64 rng_;
+  std::normal_distribution<double> gauss_{0.0, 1.0};  // encoder and process noise (run's stream)
+  long steps_ = 0, k_ = 0;
+  StepRecord rec_;
 };
 
 }  // namespace itasc

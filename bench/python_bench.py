@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""Figures of the Python module (bench/README.md, "Python bindings"), never from timed tests.
+
+    PYTHONPATH=build/python /usr/bin/python3 bench/python_bench.py [--build build] [--repeat 5]
+
+1. Overhead of one Controller.step from Python over the C++ step: the fig3 task's inputs of a
+   whole run (q, z of `itasc run --seed 7`, 16001 cycles) replayed into Controller.step from
+   Python, each call timed (perf_counter_ns); the C++ step on the same inputs is `itasc run`'s
+   own timing of Controller::step (summary.json step_time.median_us). Overhead = the median of
+   the Python calls - that median, per repetition; the figure is the median over repetitions.
+2. The fig3 task (16 s at 1 kHz) stepped in a Python loop with the EKF: wall time of the loop
+   of examples/python/control_loop.py (Simulator as the plant: measure, Controller.step, apply).
+3. Simulator.run from Python (load_task, Simulator, run, the log parsed into NumPy) against
+   `itasc run` (the process: load, simulate, write log.csv and summary.json), wall time.
+Repetitions interleave the contenders; medians are quoted (the machine is shared).
+"""
+import argparse
+import json
+import pathlib
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import itasc
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+TASK = ROOT / "examples/fig3_plane_barrel.yaml"
+
+
+def cli_run(cli, out, seed=7):
+    t0 = time.perf_counter()
+    subprocess.run([cli, "run", str(TASK), "--out", str(out), "--seed", str(seed), "--quiet"], check=True)
+    return time.perf_counter() - t0
+
+
+def python_run(seed=7):
+    t0 = time.perf_counter()
+    log = itasc.Simulator(itasc.load_task(str(TASK)), seed=seed).run()
+    return time.perf_counter() - t0, log
+
+
+def replay(task, t, q, z):
+    """Per-call times (ns) of Controller.step on a recorded input sequence."""
+    ctrl = itasc.Controller(task)
+    step = ctrl.step
+    clock = time.perf_counter_ns
+    out = np.empty(len(t), dtype=np.int64)
+    for k in range(len(t)):
+        t0 = clock()
+        step(t[k], q[k], z[k])
+        out[k] = clock() - t0
+    return out
+
+
+def python_loop(task):
+    ctrl = itasc.Controller(task)
+    plant = itasc.Simulator(task)
+    t0 = time.perf_counter()
+    while not plant.done:
+        t = plant.time
+        q, z = plant.measure()
+        qdot, status = ctrl.step(t, q, z)
+        plant.apply(qdot)
+    return time.perf_counter() - t0
+
+
+def main():
+    ap = argparse.ArgumentParser(description="Python binding figures")
+    ap.add_argument("--build", default=str(ROOT / "build"))
+    ap.add_argument("--repeat", type=int, default=5)
+    a = ap.parse_args()
+    cli = str(pathlib.Path(a.build) / "bin/itasc")
+    task = itasc.load_task(str(TASK))
+
+    overhead, py_median, cpp_median, loop_s, run_py, run_cli = [], [], [], [], [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(a.repeat):
+            out = pathlib.Path(tmp) / f"cli{r}"
+            run_cli.append(cli_run(cli, out))
+            s, log = python_run()
+            run_py.append(s)
+            cpp = json.loads((out / "summary.json").read_text())["step_time"]["median_us"]
+            t = log["t"]
+            q = np.ascontiguousarray(log["q"])
+            z = np.ascontiguousarray(log["z"])
+            ns = replay(task, t, q, z)
+            py = float(np.median(ns)) / 1e3
+            py_median.append(py)
+            cpp_median.append(cpp)
+            overhead.append(py - cpp)
+            loop_s.append(python_loop(task))
+            print(f"repetition {r + 1}: step from Python {py:.2f} us (C++ {cpp:.2f} us, overhead {py - cpp:.2f} us); "
+                  f"Python loop {loop_s[-1]:.3f} s; Simulator.run {run_py[-1]:.3f} s, itasc run {run_cli[-1]:.3f} s",
+                  flush=True)
+    med = statistics.median
+    res = {
+        "python": sys.version.split()[0], "numpy": np.__version__, "repetitions": a.repeat,
+        "step_python_median_us": med(py_median), "step_cpp_median_us": med(cpp_median),
+        "step_overhead_median_us": med(overhead), "step_overhead_per_repetition_us": overhead,
+        "fig3_python_loop_s": med(loop_s), "fig3_python_loop_per_repetition_s": loop_s,
+        "simulator_run_python_s": med(run_py), "itasc_run_s": med(run_cli),
+        "simulator_run_ratio": med([p / c for p, c in zip(run_py, run_cli)]),
+    }
+    print(json.dumps(res, indent=2))
+
+
+if __name__ == "__main__":
+    main()

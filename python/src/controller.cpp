@@ -1,0 +1,253 @@
+// itasc.Controller, itasc.CycleStatus, itasc.Estimate.
+
+#include <cmath>
+
+#include "common.hpp"
+#include "itasc/runtime/controller.hpp"
+#include "status.hpp"
+
+namespace itasc::python {
+
+// The one place a CycleStatus becomes Python: a dict of its fields (extend it with the struct).
+py::dict statusDict(const CycleStatus& s, const Task& task, const std::vector<int>& estimated) {
+  py::dict solver;
+  solver["status"] = toString(s.solver.status);
+  solver["damped"] = s.solver.damped;
+  solver["level_not_achieved"] = s.solver.level_not_achieved;
+  solver["scaled"] = s.solver.scaled;
+  solver["scale"] = s.solver.scale;
+  solver["scaled_level"] = s.solver.scaled_level;
+  solver["saturated"] = s.solver.saturated;
+  solver["clipped"] = s.solver.clipped;
+  solver["sigma_min"] = s.solver.sigma_min;
+  solver["sigma_min_bounded"] = s.solver.sigma_min_bounded;
+  solver["worst_level"] = s.solver.worst_level;
+
+  py::dict est;
+  est["used"] = s.estimator.used;
+  est["skipped"] = s.estimator.skipped;
+  est["gated"] = s.estimator.gated;
+  est["update_rejected"] = s.estimator.update_rejected;
+  est["loop_failed"] = s.estimator.loop_failed;
+  est["startup_batch"] = s.estimator.startup_batch;
+  est["lockout_recoveries"] = s.estimator.lockout_recoveries;
+  est["spread_reductions"] = s.estimator.spread_reductions;
+  est["sigma_points_failed"] = s.estimator.sigma_points_failed;
+  py::list unobservable;
+  for (std::size_t k = 0; k < estimated.size() && k < 64; ++k)
+    if (s.estimator.unobservable & (std::uint64_t{1} << k))
+      unobservable.append(task.uncertainty[static_cast<std::size_t>(estimated[k])].name);
+  est["unobservable"] = unobservable;
+  est["nis"] = s.estimator.nis;
+
+  py::dict d;
+  d["health"] = toString(s.health);
+  d["health_code"] = static_cast<int>(s.health);
+  d["solver"] = solver;
+  d["worst_loop"] = toString(s.worst_loop);
+  d["worst_loop_feature"] = s.worst_loop_feature >= 0 && s.worst_loop_feature < task.numFeatures()
+                                ? py::object(py::str(task.features[static_cast<std::size_t>(s.worst_loop_feature)].name))
+                                : py::object(py::none());
+  d["invalid_input"] = s.invalid_input;
+  d["behind_sensor"] = s.behind_sensor;
+  d["watchdog"] = s.watchdog;
+  d["joint_limited"] = s.joint_limited;
+  d["estimator"] = est;
+  return d;
+}
+
+py::object PyStatus::dict() const {
+  if (!cache) cache = statusDict(status, *task, *estimated);
+  return cache;
+}
+
+namespace {
+
+const char* kStatusDoc =
+    "What one control cycle reported (C++ itasc::CycleStatus). Read its fields as attributes or keys: health "
+    "('ok', 'degraded', 'failed'), health_code (0, 1, 2), solver (dict: status, damped, scaled, scale, saturated, "
+    "clipped, sigma_min, ...), worst_loop, worst_loop_feature (a feature name or None), invalid_input, "
+    "behind_sensor, watchdog, joint_limited, estimator (dict: used, skipped, gated, update_rejected, unobservable "
+    "(names), nis, ...). as_dict() gives them all. The fields are built from a copy on first access.";
+
+// Estimate: copies of the estimator's state when it was read.
+struct PyEstimate {
+  py::list names;
+  py::array_t<double> mean, covariance;
+};
+
+PyEstimate estimateOf(const Controller& c) {
+  PyEstimate e;
+  for (int i : c.estimatedIndices()) e.names.append(c.task().uncertainty[static_cast<std::size_t>(i)].name);
+  if (const Estimator* est = c.estimator()) {
+    e.mean = toArray(est->mean());
+    e.covariance = toArray(est->covariance());
+  } else {
+    e.mean = toArray(Eigen::VectorXd(0));
+    e.covariance = toArray(Eigen::MatrixXd(0, 0));
+  }
+  return e;
+}
+
+class PyController {
+ public:
+  explicit PyController(const PyTask& t)
+      : task_(t),
+        estimated_(std::make_shared<const std::vector<int>>(t.file->task.estimatedIndices())),
+        ctl_(withTaskPath(*t.file, [&] { return std::make_unique<Controller>(t.task()); })),
+        q_(ctl_->task().numJoints()),
+        z_(static_cast<Eigen::Index>(ctl_->task().measurements.size())),
+        qdot_(Eigen::VectorXd::Zero(ctl_->task().numJoints())) {}
+
+  py::tuple step(double t, const py::handle& q, const py::handle& z) {
+    if (!std::isfinite(t)) throw py::value_error("t: expected a finite time in s, got " + std::to_string(t));
+    readVector(q, "q", "joint", q_);
+    requireFinite(q_, "q");
+    if (z.is_none()) {
+      z_.setConstant(std::numeric_limits<double>::quiet_NaN());
+    } else {
+      readVector(z, "z", "measurement", z_);
+    }
+    PyStatus s;
+    s.status = ctl_->step(t, q_, z_, qdot_);
+    s.task = task_.task();
+    s.estimated = estimated_;
+    return py::make_tuple(toArray(qdot_), py::cast(std::move(s)));
+  }
+
+  void call(bool ok, const char* what, const std::string& name, double value, const char* rule) {
+    if (ctl_->constraintIndex(name) < 0) {
+      std::string known;
+      for (const auto& c : ctl_->task().constraints) known += (known.empty() ? "" : ", ") + c.name;
+      throw py::value_error(std::string(what) + ": no constraint '" + name + "' (the task's constraints: " + known + ")");
+    }
+    if (!ok)
+      throw py::value_error(std::string(what) + "('" + name + "', " + std::to_string(value) + "): refused: " + rule);
+  }
+
+  Controller& c() { return *ctl_; }
+  const PyTask& task() const { return task_; }
+
+  py::tuple linearization() const {
+    const Task& t = ctl_->task();
+    const Eigen::Index F = t.numFeatures(), n = t.numJoints(), nu = t.numUncertain();
+    Eigen::MatrixXd Jq(6 * F, n), Jf = Eigen::MatrixXd::Zero(6 * F, 6 * F), Ju(6 * F, nu);
+    for (int f = 0; f < F; ++f) {
+      const LoopData& d = ctl_->loop(f);
+      Jq.middleRows(6 * f, 6) = d.Jq;
+      Jf.block(6 * f, 6 * f, 6, 6) = -d.J_vkc;
+      Ju.middleRows(6 * f, 6) = d.Ju;
+    }
+    return py::make_tuple(toArray(ctl_->A()), toArray(ctl_->b()), toArray(Jq), toArray(Jf), toArray(Ju));
+  }
+
+ private:
+  PyTask task_;
+  std::shared_ptr<const std::vector<int>> estimated_;
+  std::unique_ptr<Controller> ctl_;
+  Eigen::VectorXd q_, z_, qdot_;
+};
+
+}  // namespace
+
+void bindEstimate(py::module_& m) {
+  py::class_<PyEstimate>(m, "Estimate",
+                         "The estimator's state when it was read (copies): names of the estimated uncertainty "
+                         "coordinates, mean (m or rad each), covariance (their products).")
+      .def_readonly("names", &PyEstimate::names)
+      .def_readonly("mean", &PyEstimate::mean)
+      .def_readonly("covariance", &PyEstimate::covariance)
+      .def_property_readonly("sigma", [](const PyEstimate& e) {
+        py::array_t<double> s(static_cast<py::ssize_t>(e.mean.size()));
+        auto c = e.covariance.unchecked<2>();
+        auto w = s.mutable_unchecked<1>();
+        for (py::ssize_t i = 0; i < s.size(); ++i) w(i) = std::sqrt(c(i, i));
+        return s;
+      }, "Standard deviations, sqrt(diag(covariance)).")
+      .def("__repr__", [](const PyEstimate& e) {
+        return "<itasc.Estimate " + py::str(e.names).cast<std::string>() + " = " + py::str(e.mean).cast<std::string>() + ">";
+      });
+}
+
+py::object estimateObject(const Controller& c) { return py::cast(estimateOf(c)); }
+
+void bindController(py::module_& m) {
+  py::class_<PyStatus>(m, "CycleStatus", kStatusDoc)
+      .def("as_dict", [](const PyStatus& s) { return s.dict().attr("copy")(); }, "Every field, as a new dict.")
+      .def("__getattr__", [](const PyStatus& s, const std::string& name) -> py::object {
+        py::dict d = s.dict();
+        if (!d.contains(name)) throw py::attribute_error("CycleStatus has no field '" + name + "'");
+        return d[py::str(name)];
+      })
+      .def("__getitem__", [](const PyStatus& s, const std::string& name) -> py::object {
+        py::dict d = s.dict();
+        if (!d.contains(name)) throw py::key_error(name);
+        return d[py::str(name)];
+      })
+      .def("keys", [](const PyStatus& s) { return s.dict().attr("keys")(); })
+      .def("__repr__", [](const PyStatus& s) { return "<itasc.CycleStatus " + py::repr(s.dict()).cast<std::string>() + ">"; });
+
+  bindEstimate(m);
+
+  py::class_<PyController>(
+      m, "Controller",
+      "The control and estimation cycle of a task (C++ itasc::Controller): configure once, step from your own loop. "
+      "Units: time s, joints rad or m, joint velocities rad/s or m/s, readings as the task's measurements (laser "
+      "distances, m); frames: the world frame w is the robot's base link.")
+      .def(py::init<const PyTask&>(), py::arg("task"),
+           "Builds every workspace and the estimator, and closes every loop at the task's q0. Raises ConfigError "
+           "('<file>: ...', as `itasc check`).")
+      .def("step", &PyController::step, py::arg("t"), py::arg("q"), py::arg("z") = py::none(),
+           "One cycle at time t (s) with measured joint positions q (1-D, one value per joint, rad or m, finite) and "
+           "readings z (1-D, one per task measurement; NaN or Inf: no reading; None: no readings this cycle). "
+           "Returns (qdot, status): the joint velocity command (a new array, rad/s or m/s) and a CycleStatus. "
+           "q and z are copied into buffers allocated once (the C++ step takes Eigen::VectorXd). A wrong size or "
+           "shape raises ValueError naming what was expected and what came, a non-finite q ValueError (the "
+           "controller is not stepped: hold the robot), a dtype NumPy cannot cast safely to float64 TypeError.")
+      .def_property_readonly("estimate", [](const PyController& c) { return estimateOf(const_cast<PyController&>(c).c()); },
+                             "The estimator's state now (an Estimate of copies; empty when nothing is estimated).")
+      .def_property_readonly("task", &PyController::task)
+      .def_property_readonly("chiu", [](PyController& c) { return toArray(c.c().chiu()); },
+                             "The model's chi_u now (estimates for estimated coordinates, values for known ones; m or rad), "
+                             "a copy.")
+      .def_property_readonly("y", [](PyController& c) { return toArray(c.c().y()); },
+                             "Constraint outputs y of the last cycle (each in its unit), a copy.")
+      .def_property_readonly("yd", [](PyController& c) { return toArray(c.c().yd()); },
+                             "Their references y_d of the last cycle, a copy.")
+      .def("chif", [](PyController& c, int feature) {
+        if (feature < 0 || feature >= c.c().task().numFeatures())
+          throw py::index_error("feature " + std::to_string(feature) + ": the task has " +
+                                std::to_string(c.c().task().numFeatures()) + " features");
+        return toArray(Eigen::VectorXd(c.c().chif(feature)));
+      }, py::arg("feature"), "Feature coordinates chi_f of feature `feature` (index), a copy (6 values, m or rad).")
+      .def("linearization", &PyController::linearization,
+           "The last cycle's matrices, as copies, for diagnostics: (A, b, Jq, Jf, Ju). A (m x n) and b (m) are the "
+           "constraint rows A qdot = b (eq. 21-23, each row in its constraint's unit per s). Jq (6F x n), Jf (6F x 6F, "
+           "block diagonal) and Ju (6F x n_u) are the loop closure equations of the F features stacked, "
+           "Jq qdot + Jf chifdot + Ju chiudot = 0 (eq. 16; twists [v; w] in w about the origin of o2; Jf = -J_vkc), "
+           "as the last cycle's closure left them.")
+      .def("set_target",
+           [](PyController& c, const std::string& name, double value) {
+             c.call(c.c().holdTarget(name, value), "set_target", name, value, "the value must be finite");
+           },
+           py::arg("constraint"), py::arg("value"),
+           "Holds constraint `constraint`'s target at `value` (its unit; ydot_d = 0) until release_target (C++ "
+           "Controller::holdTarget). Between cycles. Raises ValueError for an unknown name or a bad value.")
+      .def("release_target",
+           [](PyController& c, const std::string& name) {
+             c.call(c.c().releaseTarget(name), "release_target", name, 0.0, "not held");
+           },
+           py::arg("constraint"), "The constraint follows its trajectory again.")
+      .def("set_gain",
+           [](PyController& c, const std::string& name, double gain) {
+             c.call(c.c().setGain(name, gain), "set_gain", name, gain, "the gain K_p must be finite and >= 0 (1/s)");
+           },
+           py::arg("constraint"), py::arg("gain"), "Sets the constraint's feedback gain K_p (1/s).")
+      .def("set_weight",
+           [](PyController& c, const std::string& name, double weight) {
+             c.call(c.c().setWeight(name, weight), "set_weight", name, weight, "the weight must be finite and > 0");
+           },
+           py::arg("constraint"), py::arg("weight"), "Sets the constraint's weight W_y within its priority level (> 0).");
+}
+
+}  // namespace itasc::python
