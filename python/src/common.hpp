@@ -39,7 +39,7 @@ void requireFinite(const Eigen::VectorXd& v, const char* what);
 
 /// New NumPy arrays holding copies.
 py::array_t<double> toArray(const Eigen::Ref<const Eigen::VectorXd>& v);
-py::array_t<double> toArray(const Eigen::Ref<const Eigen::MatrixXd>& m);
+py::array_t<double> toMatrix(const Eigen::Ref<const Eigen::MatrixXd>& m);
 
 /// Runs f(); a ConfigError gets the task file's path in front, as the command line's
 /// "itasc check/run" report errors found while the controller and simulator are built.

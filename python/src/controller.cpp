@@ -81,10 +81,10 @@ PyEstimate estimateOf(const Controller& c) {
   for (int i : c.estimatedIndices()) e.names.append(c.task().uncertainty[static_cast<std::size_t>(i)].name);
   if (const Estimator* est = c.estimator()) {
     e.mean = toArray(est->mean());
-    e.covariance = toArray(est->covariance());
+    e.covariance = toMatrix(est->covariance());
   } else {
     e.mean = toArray(Eigen::VectorXd(0));
-    e.covariance = toArray(Eigen::MatrixXd(0, 0));
+    e.covariance = toMatrix(Eigen::MatrixXd(0, 0));
   }
   return e;
 }
@@ -138,7 +138,7 @@ class PyController {
       Jf.block(6 * f, 6 * f, 6, 6) = -d.J_vkc;
       Ju.middleRows(6 * f, 6) = d.Ju;
     }
-    return py::make_tuple(toArray(ctl_->A()), toArray(ctl_->b()), toArray(Jq), toArray(Jf), toArray(Ju));
+    return py::make_tuple(toMatrix(ctl_->A()), toArray(ctl_->b()), toMatrix(Jq), toMatrix(Jf), toMatrix(Ju));
   }
 
  private:
@@ -165,7 +165,7 @@ void bindEstimate(py::module_& m) {
         return s;
       }, "Standard deviations, sqrt(diag(covariance)).")
       .def("__repr__", [](const PyEstimate& e) {
-        return "<itasc.Estimate " + py::str(e.names).cast<std::string>() + " = " + py::str(e.mean).cast<std::string>() + ">";
+        return "<itasc.Estimate " + py::repr(e.names).cast<std::string>() + " = " + py::repr(e.mean).cast<std::string>() + ">";
       });
 }
 

@@ -31,7 +31,7 @@ void readVector(py::handle obj, const char* what, const char* per, Eigen::Vector
   if (!is_double) {
     const py::module_ np = py::module_::import("numpy");
     if (!np.attr("can_cast")(dt, np.attr("float64"), "safe").cast<bool>())
-      throw py::type_error(std::string(what) + ": dtype " + py::str(dt).cast<std::string>() +
+      throw py::type_error(std::string(what) + ": dtype " + py::str(static_cast<py::handle>(dt)).cast<std::string>() +
                            " cannot be cast safely to float64");
   }
   const Eigen::Index n = out.size();
@@ -59,7 +59,7 @@ py::array_t<double> toArray(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return a;
 }
 
-py::array_t<double> toArray(const Eigen::Ref<const Eigen::MatrixXd>& m) {
+py::array_t<double> toMatrix(const Eigen::Ref<const Eigen::MatrixXd>& m) {
   py::array_t<double> a({m.rows(), m.cols()});
   auto w = a.mutable_unchecked<2>();
   for (Eigen::Index i = 0; i < m.rows(); ++i)
@@ -193,7 +193,7 @@ void bindRobot(py::module_& m) {
             Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
             T.topLeftCorner<3, 3>() = X.R;
             T.topRightCorner<3, 1>() = X.p;
-            return toArray(Eigen::MatrixXd(T));
+            return toMatrix(T);
           },
           py::arg("q"), py::arg("link") = py::none(),
           "X_W_L: the 4x4 homogeneous pose of link `link` (default: the tip) in the base frame w at joint positions q "
@@ -211,7 +211,7 @@ void bindRobot(py::module_& m) {
               p = pv;
             }
             frameJacobian(r.robot, r.data, l, p, r.J);
-            return toArray(Eigen::MatrixXd(r.J));
+            return toMatrix(r.J);
           },
           py::arg("q"), py::arg("link") = py::none(), py::arg("point") = py::none(),
           "The geometric Jacobian (6 x num_joints) of the frame rigidly attached to link `link` (default: the tip) at "

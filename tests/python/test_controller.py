@@ -67,5 +67,6 @@ def test_estimate_is_a_copy(source):
     assert e.names == task.estimated_names and e.mean.shape == (len(e.names),)
     assert e.covariance.shape == (len(e.names),) * 2
     np.testing.assert_array_equal(e.sigma, np.sqrt(np.diag(e.covariance)))
+    before = e.mean.copy()
     e.mean[0] += 1.0
-    assert ctrl.estimate.mean[0] == e.mean[0] - 1.0  # writing the copy leaves the estimator alone
+    np.testing.assert_array_equal(ctrl.estimate.mean, before)  # writing the copy leaves the estimator alone

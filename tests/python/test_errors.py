@@ -35,8 +35,10 @@ def test_dtype(ctrl, task):
     # Safe casts are taken: integers, float32, lists, F-ordered or strided views.
     q = task.q0
     qdot64, _ = itasc.Controller(task).step(0.0, q)
-    qdot32, _ = itasc.Controller(task).step(0.0, q.astype(np.float32).astype(np.float64))
-    np.testing.assert_array_equal(qdot64, qdot32)
+    q32 = q.astype(np.float32)
+    qdot32, _ = itasc.Controller(task).step(0.0, q32)
+    qdot32_as64, _ = itasc.Controller(task).step(0.0, q32.astype(np.float64))
+    np.testing.assert_array_equal(qdot32, qdot32_as64)
     qdot_list, _ = itasc.Controller(task).step(0.0, list(q))
     np.testing.assert_array_equal(qdot64, qdot_list)
     strided = np.repeat(q, 2)[::2]
