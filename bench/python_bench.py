@@ -4,10 +4,11 @@
     PYTHONPATH=build/python /usr/bin/python3 bench/python_bench.py [--build build] [--repeat 5]
 
 1. Overhead of one Controller.step from Python over the C++ step: the fig3 task's inputs of a
-   whole run (q, z of `itasc run --seed 7`, 16001 cycles) replayed into Controller.step from
-   Python, each call timed (perf_counter_ns); the C++ step on the same inputs is `itasc run`'s
-   own timing of Controller::step (summary.json step_time.median_us). Overhead = the median of
-   the Python calls - that median, per repetition; the figure is the median over repetitions.
+   whole run (t, q, z of Simulator(seed=7).run(), 16001 cycles) replayed into a fresh
+   Controller, once from Python (each call timed with perf_counter_ns) and once in C++ in the
+   same process (itasc._core._replay_steps: the same loop in C++, each Controller::step timed
+   with steady_clock). Overhead = median of the Python calls - median of the C++ steps, per
+   repetition; the figure is the median over repetitions.
 2. The fig3 task (16 s at 1 kHz) stepped in a Python loop with the EKF: wall time of the loop
    of examples/python/control_loop.py (Simulator as the plant: measure, Controller.step, apply).
 3. Simulator.run from Python (load_task, Simulator, run, the log parsed into NumPy) against
@@ -16,6 +17,7 @@ Repetitions interleave the contenders; medians are quoted (the machine is shared
 """
 import argparse
 import json
+import os
 import pathlib
 import statistics
 import subprocess
@@ -44,14 +46,18 @@ def python_run(seed=7):
 
 
 def replay(task, t, q, z):
-    """Per-call times (ns) of Controller.step on a recorded input sequence."""
+    """Per-call times (ns) of Controller.step from Python on a recorded input sequence (the
+    inputs prepared beforehand: a float and two 1-D float64 arrays per cycle, as a loop reading
+    sensors has them)."""
     ctrl = itasc.Controller(task)
     step = ctrl.step
     clock = time.perf_counter_ns
-    out = np.empty(len(t), dtype=np.int64)
-    for k in range(len(t)):
+    ts, qs, zs = t.tolist(), list(q), list(z)
+    out = np.empty(len(ts), dtype=np.int64)
+    for k in range(len(ts)):
+        tk, qk, zk = ts[k], qs[k], zs[k]
         t0 = clock()
-        step(t[k], q[k], z[k])
+        step(tk, qk, zk)
         out[k] = clock() - t0
     return out
 
@@ -83,10 +89,10 @@ def main():
             run_cli.append(cli_run(cli, out))
             s, log = python_run()
             run_py.append(s)
-            cpp = json.loads((out / "summary.json").read_text())["step_time"]["median_us"]
-            t = log["t"]
+            t = np.ascontiguousarray(log["t"])
             q = np.ascontiguousarray(log["q"])
             z = np.ascontiguousarray(log["z"])
+            cpp = float(np.median(itasc._core._replay_steps(task, t, q, z))) / 1e3
             ns = replay(task, t, q, z)
             py = float(np.median(ns)) / 1e3
             py_median.append(py)
@@ -98,6 +104,7 @@ def main():
                   flush=True)
     med = statistics.median
     res = {
+        "load_average_at_end": os.getloadavg(),
         "python": sys.version.split()[0], "numpy": np.__version__, "repetitions": a.repeat,
         "step_python_median_us": med(py_median), "step_cpp_median_us": med(cpp_median),
         "step_overhead_median_us": med(overhead), "step_overhead_per_repetition_us": overhead,

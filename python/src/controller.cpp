@@ -1,6 +1,8 @@
 // itasc.Controller, itasc.CycleStatus, itasc.Estimate.
 
+#include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "common.hpp"
 #include "itasc/runtime/controller.hpp"
@@ -171,10 +173,43 @@ void bindEstimate(py::module_& m) {
 
 py::object estimateObject(const Controller& c) { return py::cast(estimateOf(c)); }
 
+// For bench/python_bench.py: the C++ reference of Controller.step from Python. A fresh
+// controller of the task steps through the inputs (t: cycles, q: cycles x n, z: cycles x m,
+// float64, C-contiguous) in C++, each step timed (steady_clock); returns the times in ns.
+py::array_t<double> replaySteps(const PyTask& task, py::array_t<double, py::array::c_style> t,
+                                py::array_t<double, py::array::c_style> q, py::array_t<double, py::array::c_style> z) {
+  Controller c(task.task());
+  const Eigen::Index n = c.task().numJoints(), m = static_cast<Eigen::Index>(c.task().measurements.size());
+  if (q.ndim() != 2 || z.ndim() != 2 || q.shape(0) != t.size() || z.shape(0) != t.size() || q.shape(1) != n || z.shape(1) != m)
+    throw py::value_error("_replay_steps: expected t (cycles), q (cycles x " + std::to_string(n) + "), z (cycles x " +
+                          std::to_string(m) + ")");
+  Eigen::VectorXd qk(n), zk(m), qdot(n);
+  py::array_t<double> out(t.size());
+  double* o = out.mutable_data();
+  const double* tp = t.data();
+  const double* qp = q.data();
+  const double* zp = z.data();
+  {
+    py::gil_scoped_release release;
+    for (py::ssize_t k = 0; k < t.size(); ++k) {
+      std::memcpy(qk.data(), qp + k * n, static_cast<std::size_t>(n) * sizeof(double));
+      std::memcpy(zk.data(), zp + k * m, static_cast<std::size_t>(m) * sizeof(double));
+      const auto t0 = std::chrono::steady_clock::now();
+      (void)c.step(tp[k], qk, zk, qdot);  // side effects on c: not optimised away
+      const auto t1 = std::chrono::steady_clock::now();
+      o[k] = std::chrono::duration<double, std::nano>(t1 - t0).count();
+    }
+  }
+  return out;
+}
+
 void bindController(py::module_& m) {
+  m.def("_replay_steps", &replaySteps, py::arg("task"), py::arg("t"), py::arg("q"), py::arg("z"),
+        "Benchmark helper (bench/python_bench.py): per-step times in ns of the C++ Controller::step on the inputs.");
   py::class_<PyStatus>(m, "CycleStatus", kStatusDoc)
       .def("as_dict", [](const PyStatus& s) { return s.dict().attr("copy")(); }, "Every field, as a new dict.")
       .def("__getattr__", [](const PyStatus& s, const std::string& name) -> py::object {
+        if (name == "health" && !s.cache) return py::str(toString(s.status.health));  // read every cycle: no dict
         py::dict d = s.dict();
         if (!d.contains(name)) throw py::attribute_error("CycleStatus has no field '" + name + "'");
         return d[py::str(name)];

@@ -1,8 +1,8 @@
 // itasc.Simulator (the simulator of section VI, as `itasc run`), the log reader, itasc.batch.
 //
 // The log is the command line's: a RunLog writes log.csv (into `out`, or a temporary directory
-// removed with the Simulator) and the reader parses what it wrote, whatever its columns, into a
-// NumPy array; itasc.Log (python/itasc/_log.py) names them.
+// removed with the Simulator) and hands over each row's numbers as it writes them (no parsing),
+// whatever its columns, named by its header; itasc.Log (python/itasc/_log.py) groups them.
 
 #include <stdlib.h>
 
@@ -32,8 +32,14 @@ class LogReader {
   void read(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path + ": cannot open the log");
+    in.seekg(0, std::ios::end);
+    const auto end = static_cast<std::size_t>(in.tellg());
+    if (end <= offset_) return;
+    std::string chunk(end - offset_, '\0');
     in.seekg(static_cast<std::streamoff>(offset_));
-    std::string chunk((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    chunk.resize(static_cast<std::size_t>(in.gcount()));
+    if (!columns_.empty()) values_.reserve(values_.size() + chunk.size() / 8);
     std::size_t start = 0;
     for (std::size_t nl = chunk.find('\n'); nl != std::string::npos; nl = chunk.find('\n', start)) {
       line(chunk.data() + start, chunk.data() + nl, path);
@@ -78,11 +84,28 @@ class LogReader {
   std::vector<double> values_;
 };
 
-py::object makeLog(const LogReader& r, const py::object& summary, const py::object& directory) {
-  const auto rows = static_cast<py::ssize_t>(r.rows()), cols = static_cast<py::ssize_t>(r.columns().size());
+py::object makeLog(const std::vector<std::string>& columns, const std::vector<double>& values, const py::object& summary,
+                   const py::object& directory) {
+  const auto cols = static_cast<py::ssize_t>(columns.size());
+  const auto rows = cols ? static_cast<py::ssize_t>(values.size()) / cols : 0;
   py::array_t<double> data({rows, cols});
-  if (rows * cols > 0) std::memcpy(data.mutable_data(), r.values().data(), static_cast<std::size_t>(rows * cols) * sizeof(double));
-  return py::module_::import("itasc._log").attr("Log")(r.columns(), data, summary, directory);
+  if (rows * cols > 0) std::memcpy(data.mutable_data(), values.data(), static_cast<std::size_t>(rows * cols) * sizeof(double));
+  return py::module_::import("itasc._log").attr("Log")(columns, data, summary, directory);
+}
+
+py::object makeLog(const LogReader& r, const py::object& summary, const py::object& directory) {
+  return makeLog(r.columns(), r.values(), summary, directory);
+}
+
+std::vector<std::string> splitHeader(std::string h) {
+  while (!h.empty() && (h.back() == '\n' || h.back() == '\r')) h.pop_back();
+  std::vector<std::string> out;
+  for (std::size_t p = 0;;) {
+    const std::size_t c = h.find(',', p);
+    out.push_back(h.substr(p, c == std::string::npos ? std::string::npos : c - p));
+    if (c == std::string::npos) return out;
+    p = c + 1;
+  }
 }
 
 TaskFile withOverrides(const TaskFile& in, std::optional<std::uint64_t> seed, std::optional<double> dt,
@@ -133,11 +156,10 @@ class PySimulator {
     {
       py::gil_scoped_release release;
       ensureLog();
-      sim_->run([&](const StepRecord& r) { log_->record(r); });
+      sim_->run([&](const StepRecord& r) { record(r); });
       finish();
-      reader_.read(logPath());
     }
-    return makeLog(reader_, summary(), directory());
+    return currentLog();
   }
 
   py::dict step() {
@@ -148,7 +170,7 @@ class PySimulator {
     ensureLog();
     PyStatus s;
     sim_->step([&](const StepRecord& r) {
-      log_->record(r);
+      record(r);
       s.status = r.status;
       t_ = r.t;
       q_ = *r.q;
@@ -179,8 +201,7 @@ class PySimulator {
     } else {
       log_->flush();
     }
-    reader_.read(logPath());
-    return makeLog(reader_, summary(), directory());
+    return currentLog();
   }
 
   py::tuple measure() {
@@ -229,7 +250,24 @@ class PySimulator {
     mode_ = Mode::Plant;
   }
   void ensureLog() {
-    if (!log_) log_ = std::make_unique<RunLog>(*sim_, dir_);
+    if (log_) return;
+    log_ = std::make_unique<RunLog>(*sim_, dir_);
+    columns_ = splitHeader(log_->header());
+    values_.reserve(columns_.size() * static_cast<std::size_t>(sim_->cycles() - sim_->cycle()));
+    log_->setValueSink(&values_);
+  }
+  // One cycle into the RunLog, which writes log.csv and hands us the row's numbers. Should a
+  // row's numbers not match the header (a column written around RunLog's value sink), the log
+  // is read from log.csv instead: slower, the same values.
+  void record(const StepRecord& r) {
+    const std::size_t before = values_.size();
+    log_->record(r);
+    if (values_.size() - before != columns_.size()) direct_ = false;
+  }
+  py::object currentLog() {
+    if (direct_) return makeLog(columns_, values_, summary(), directory());
+    reader_.read(logPath());
+    return makeLog(reader_, summary(), directory());
   }
   void finish() {
     if (summary_.empty()) summary_ = log_->finish(tf_.path);
@@ -242,6 +280,9 @@ class PySimulator {
   std::unique_ptr<Simulator> sim_;
   std::unique_ptr<RunLog> log_;
   LogReader reader_;
+  std::vector<std::string> columns_;
+  std::vector<double> values_;
+  bool direct_ = true;
   std::string dir_, summary_;
   bool temporary_ = false, measured_ = false;
   Mode mode_ = Mode::None;
@@ -254,6 +295,17 @@ class PySimulator {
 }  // namespace
 
 void bindSimulator(py::module_& m) {
+  m.def(
+      "_read_log",
+      [](const std::string& path) {
+        LogReader r;
+        {
+          py::gil_scoped_release release;
+          r.read(path);
+        }
+        return makeLog(r, py::none(), py::none());
+      },
+      py::arg("path"), "A log.csv as an itasc.Log (the module's reader; tests and benchmarks).");
   py::class_<PySimulator>(
       m, "Simulator",
       "The simulator of section VI, as `itasc run`: a true world (its own chi_u), a velocity-controlled robot (q "

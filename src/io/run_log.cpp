@@ -76,6 +76,7 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
   for (const auto& u : t.uncertainty) h += ",est_" + u.name + ",sigma_" + u.name + ",true_" + u.name;
   h += ",nees,task_scale,saturated,health\n";
   out_ << h;
+  header_ = h;
   line_.reserve(1 << 14);
 }
 
@@ -85,6 +86,7 @@ void RunLog::putRaw(const char* s) {
 
 void RunLog::put(double v) {
   line_.push_back(',');
+  if (values_) values_->push_back(std::isfinite(v) ? v : kNaN);
   if (!std::isfinite(v)) return;  // an empty field: no value
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
@@ -181,6 +183,7 @@ void RunLog::record(const StepRecord& r) {
   {
     char buf[32];
     const auto res = std::to_chars(buf, buf + sizeof buf, r.t);
+    if (values_) values_->push_back(r.t);
     line_.insert(line_.end(), buf, res.ptr);
   }
   for (int i = 0; i < t.numJoints(); ++i) put((*r.q)[i]);
@@ -209,6 +212,7 @@ void RunLog::record(const StepRecord& r) {
   put(static_cast<double>(r.status.solver.saturated));
   line_.push_back(',');
   line_.push_back(static_cast<char>('0' + static_cast<int>(r.status.health)));
+  if (values_) values_->push_back(static_cast<double>(r.status.health));
   line_.push_back('\n');
   out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
 }

@@ -110,3 +110,14 @@ def test_plant_mode_with_own_controller_equals_run(source):
     assert same(est.mean, ref["est"][-1][[task.uncertainty_names.index(n) for n in est.names]])
     with pytest.raises(ValueError, match="plant"):
         plant.step()
+
+
+def test_log_reader_fallback(cli_log, tmp_path, source):
+    """The module's log.csv reader (used should a row's values not reach it directly) = csv here."""
+    header, ref = cli_log
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    itasc.Simulator(task, seed=7, out=str(tmp_path)).run()
+    log = itasc._core._read_log(str(tmp_path / "log.csv"))
+    assert log.columns == header
+    for name in header:
+        assert same(log[name], ref[name]), name

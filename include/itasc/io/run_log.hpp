@@ -34,6 +34,11 @@ class RunLog {
   /// Hands the CSV rows written so far to the file (a reader that follows a run: the Python
   /// module's Simulator.log()).
   void flush() { if (csv_) out_.flush(); }
+  /// Also hands every value of each CSV row to `values` as a number (NaN for an empty field), in
+  /// column order: a reader without parsing (the Python module). nullptr: off.
+  void setValueSink(std::vector<double>* values) { values_ = values; }
+  /// The CSV header line (empty when the log writes no CSV).
+  const std::string& header() const { return header_; }
   /// The summary without writing anything (for batches).
   std::string summaryJson(const std::string& task_path) const;
 
@@ -59,6 +64,8 @@ class RunLog {
   std::vector<char> buffer_;
   std::ofstream out_;
   std::vector<char> line_;
+  std::vector<double>* values_ = nullptr;
+  std::string header_;
   // Accumulated statistics.
   struct Stat {
     double sum2 = 0, max = 0;
