@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import pathlib
+import resource
 import statistics
 import subprocess
 import sys
@@ -34,15 +35,21 @@ TASK = ROOT / "examples/fig3_plane_barrel.yaml"
 
 
 def cli_run(cli, out, seed=7):
+    """Wall and CPU time (user + system of the child) of `itasc run`."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([cli, "run", str(TASK), "--out", str(out), "--seed", str(seed), "--quiet"], check=True)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def python_run(seed=7):
+    """Wall and CPU time of load_task + Simulator + run (the log into NumPy), in this process."""
+    c0 = time.process_time()
     t0 = time.perf_counter()
     log = itasc.Simulator(itasc.load_task(str(TASK)), seed=seed).run()
-    return time.perf_counter() - t0, log
+    return time.perf_counter() - t0, time.process_time() - c0, log
 
 
 def replay(task, t, q, z):
@@ -82,13 +89,16 @@ def main():
     cli = str(pathlib.Path(a.build) / "bin/itasc")
     task = itasc.load_task(str(TASK))
 
-    overhead, py_median, cpp_median, loop_s, run_py, run_cli = [], [], [], [], [], []
+    overhead, py_median, cpp_median, loop_s, loop_cpu, run_py, run_cli, cpu_py, cpu_cli = ([] for _ in range(9))
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(a.repeat):
             out = pathlib.Path(tmp) / f"cli{r}"
-            run_cli.append(cli_run(cli, out))
-            s, log = python_run()
-            run_py.append(s)
+            w, c = cli_run(cli, out)
+            run_cli.append(w)
+            cpu_cli.append(c)
+            w, c, log = python_run()
+            run_py.append(w)
+            cpu_py.append(c)
             t = np.ascontiguousarray(log["t"])
             q = np.ascontiguousarray(log["q"])
             z = np.ascontiguousarray(log["z"])
@@ -98,9 +108,12 @@ def main():
             py_median.append(py)
             cpp_median.append(cpp)
             overhead.append(py - cpp)
+            c0 = time.process_time()
             loop_s.append(python_loop(task))
+            loop_cpu.append(time.process_time() - c0)
             print(f"repetition {r + 1}: step from Python {py:.2f} us (C++ {cpp:.2f} us, overhead {py - cpp:.2f} us); "
-                  f"Python loop {loop_s[-1]:.3f} s; Simulator.run {run_py[-1]:.3f} s, itasc run {run_cli[-1]:.3f} s",
+                  f"Python loop {loop_s[-1]:.3f} s (CPU {loop_cpu[-1]:.3f} s); Simulator.run {run_py[-1]:.3f} s (CPU "
+                  f"{cpu_py[-1]:.3f} s), itasc run {run_cli[-1]:.3f} s (CPU {cpu_cli[-1]:.3f} s)",
                   flush=True)
     med = statistics.median
     res = {
@@ -109,10 +122,18 @@ def main():
         "step_python_median_us": med(py_median), "step_cpp_median_us": med(cpp_median),
         "step_overhead_median_us": med(overhead), "step_overhead_per_repetition_us": overhead,
         "fig3_python_loop_s": med(loop_s), "fig3_python_loop_per_repetition_s": loop_s,
+        "fig3_python_loop_cpu_s": med(loop_cpu),
         "simulator_run_python_s": med(run_py), "itasc_run_s": med(run_cli),
         "simulator_run_ratio": med([p / c for p, c in zip(run_py, run_cli)]),
+        "simulator_run_python_cpu_s": med(cpu_py), "itasc_run_cpu_s": med(cpu_cli),
+        "simulator_run_cpu_ratio": med([p / c for p, c in zip(cpu_py, cpu_cli)]),
     }
     print(json.dumps(res, indent=2))
+    ok = lambda b: "met" if b else "NOT met"
+    print(f"step overhead {res['step_overhead_median_us']:.2f} us (goal <= 3 us: {ok(res['step_overhead_median_us'] <= 3)}); "
+          f"fig3 Python loop {res['fig3_python_loop_s']:.3f} s (goal <= 0.5 s: {ok(res['fig3_python_loop_s'] <= 0.5)}); "
+          f"Simulator.run / itasc run {res['simulator_run_ratio']:.3f} wall, {res['simulator_run_cpu_ratio']:.3f} CPU "
+          f"(goal <= 1.10: {ok(res['simulator_run_ratio'] <= 1.10)})")
 
 
 if __name__ == "__main__":

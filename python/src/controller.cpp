@@ -228,7 +228,8 @@ void bindController(py::module_& m) {
       m, "Controller",
       "The control and estimation cycle of a task (C++ itasc::Controller): configure once, step from your own loop. "
       "Units: time s, joints rad or m, joint velocities rad/s or m/s, readings as the task's measurements (laser "
-      "distances, m); frames: the world frame w is the robot's base link.")
+      "distances, m); frames: the world frame w is the robot's base link. One Controller per thread: its methods "
+      "hold the GIL and are not meant to be called from two threads at once.")
       .def(py::init<const PyTask&>(), py::arg("task"),
            "Builds every workspace and the estimator, and closes every loop at the task's q0. Raises ConfigError "
            "('<file>: ...', as `itasc check`).")

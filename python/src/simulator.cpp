@@ -179,7 +179,7 @@ class PySimulator {
       z_ = *r.z;
       chiu_true_ = *r.chiu_true;
     });
-    s.task = std::shared_ptr<const Task>(task_.file, &sim_->task());
+    s.task = task_.task();  // the names of the task (the simulator holds a copy of it)
     s.estimated = estimated_;
     py::dict d;
     d["t"] = t_;

@@ -70,3 +70,19 @@ def test_estimate_is_a_copy(source):
     before = e.mean.copy()
     e.mean[0] += 1.0
     np.testing.assert_array_equal(ctrl.estimate.mean, before)  # writing the copy leaves the estimator alone
+
+
+def test_status_outlives_its_controller_and_simulator(source):
+    import gc
+
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    ctrl = itasc.Controller(task)
+    _, st1 = ctrl.step(0.0, task.q0)
+    sim = itasc.Simulator(task, duration=0.01)
+    st2 = sim.step()["status"]
+    del ctrl, sim, task
+    gc.collect()
+    for st in (st1, st2):
+        d = st.as_dict()
+        assert d["health"] in ("ok", "degraded", "failed") and st.health == d["health"]
+        assert isinstance(d["estimator"]["unobservable"], list)
