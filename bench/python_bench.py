@@ -11,8 +11,9 @@
    repetition; the figure is the median over repetitions.
 2. The fig3 task (16 s at 1 kHz) stepped in a Python loop with the EKF: wall time of the loop
    of examples/python/control_loop.py (Simulator as the plant: measure, Controller.step, apply).
-3. Simulator.run from Python (load_task, Simulator, run, the log parsed into NumPy) against
-   `itasc run` (the process: load, simulate, write log.csv and summary.json), wall time.
+3. Simulator.run from Python (load_task, Simulator, run, the log into NumPy; without `out` no
+   files are written, with `out=DIR` log.csv and summary.json too) against `itasc run` (the
+   process: load, simulate, write log.csv and summary.json), wall and CPU time.
 Repetitions interleave the contenders; medians are quoted (the machine is shared).
 """
 import argparse
@@ -44,11 +45,12 @@ def cli_run(cli, out, seed=7):
     return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
-def python_run(seed=7):
-    """Wall and CPU time of load_task + Simulator + run (the log into NumPy), in this process."""
+def python_run(seed=7, out=None):
+    """Wall and CPU time of load_task + Simulator + run (the log into NumPy), in this process;
+    with `out`, log.csv and summary.json are written too, as `itasc run` does."""
     c0 = time.process_time()
     t0 = time.perf_counter()
-    log = itasc.Simulator(itasc.load_task(str(TASK)), seed=seed).run()
+    log = itasc.Simulator(itasc.load_task(str(TASK)), seed=seed, out=out).run()
     return time.perf_counter() - t0, time.process_time() - c0, log
 
 
@@ -89,7 +91,8 @@ def main():
     cli = str(pathlib.Path(a.build) / "bin/itasc")
     task = itasc.load_task(str(TASK))
 
-    overhead, py_median, cpp_median, loop_s, loop_cpu, run_py, run_cli, cpu_py, cpu_cli = ([] for _ in range(9))
+    overhead, py_median, cpp_median, loop_s, loop_cpu, run_py, run_cli, cpu_py, cpu_cli, run_files, cpu_files = (
+        [] for _ in range(11))
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(a.repeat):
             out = pathlib.Path(tmp) / f"cli{r}"
@@ -99,6 +102,9 @@ def main():
             w, c, log = python_run()
             run_py.append(w)
             cpu_py.append(c)
+            w, c, _ = python_run(out=str(pathlib.Path(tmp) / f"py{r}"))
+            run_files.append(w)
+            cpu_files.append(c)
             t = np.ascontiguousarray(log["t"])
             q = np.ascontiguousarray(log["q"])
             z = np.ascontiguousarray(log["z"])
@@ -113,7 +119,8 @@ def main():
             loop_cpu.append(time.process_time() - c0)
             print(f"repetition {r + 1}: step from Python {py:.2f} us (C++ {cpp:.2f} us, overhead {py - cpp:.2f} us); "
                   f"Python loop {loop_s[-1]:.3f} s (CPU {loop_cpu[-1]:.3f} s); Simulator.run {run_py[-1]:.3f} s (CPU "
-                  f"{cpu_py[-1]:.3f} s), itasc run {run_cli[-1]:.3f} s (CPU {cpu_cli[-1]:.3f} s)",
+                  f"{cpu_py[-1]:.3f} s; with out=DIR {run_files[-1]:.3f} s, CPU {cpu_files[-1]:.3f} s), itasc run {run_cli[-1]:.3f} s "
+                  f"(CPU {cpu_cli[-1]:.3f} s)",
                   flush=True)
     med = statistics.median
     res = {
@@ -127,13 +134,17 @@ def main():
         "simulator_run_ratio": med([p / c for p, c in zip(run_py, run_cli)]),
         "simulator_run_python_cpu_s": med(cpu_py), "itasc_run_cpu_s": med(cpu_cli),
         "simulator_run_cpu_ratio": med([p / c for p, c in zip(cpu_py, cpu_cli)]),
+        "simulator_run_with_files_s": med(run_files), "simulator_run_with_files_cpu_s": med(cpu_files),
+        "simulator_run_with_files_ratio": med([p / c for p, c in zip(run_files, run_cli)]),
+        "simulator_run_with_files_cpu_ratio": med([p / c for p, c in zip(cpu_files, cpu_cli)]),
     }
     print(json.dumps(res, indent=2))
     ok = lambda b: "met" if b else "NOT met"
     print(f"step overhead {res['step_overhead_median_us']:.2f} us (goal <= 3 us: {ok(res['step_overhead_median_us'] <= 3)}); "
           f"fig3 Python loop {res['fig3_python_loop_s']:.3f} s (goal <= 0.5 s: {ok(res['fig3_python_loop_s'] <= 0.5)}); "
-          f"Simulator.run / itasc run {res['simulator_run_ratio']:.3f} wall, {res['simulator_run_cpu_ratio']:.3f} CPU "
-          f"(goal <= 1.10: {ok(res['simulator_run_ratio'] <= 1.10)})")
+          f"Simulator.run / itasc run {res['simulator_run_ratio']:.3f} wall, {res['simulator_run_cpu_ratio']:.3f} CPU; "
+          f"with out=DIR {res['simulator_run_with_files_ratio']:.3f} wall, {res['simulator_run_with_files_cpu_ratio']:.3f} "
+          f"CPU (goal <= 1.10: {ok(max(res['simulator_run_ratio'], res['simulator_run_with_files_ratio']) <= 1.10)})")
 
 
 if __name__ == "__main__":

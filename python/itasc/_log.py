@@ -16,7 +16,7 @@ class Log:
 
     The arrays are read-only views of ``log.data``, which the Log owns: copy one to change it.
     ``log.summary`` is summary.json as a dict (None before the run is complete); ``log.directory``
-    where log.csv was written (None for a temporary directory, already removed).
+    where log.csv and summary.json were written (None: Simulator(out=None) writes no files).
     """
 
     def __init__(self, columns, data, summary=None, directory=None):

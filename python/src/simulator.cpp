@@ -1,10 +1,8 @@
 // itasc.Simulator (the simulator of section VI, as `itasc run`), the log reader, itasc.batch.
 //
-// The log is the command line's: a RunLog writes log.csv (into `out`, or a temporary directory
-// removed with the Simulator) and hands over each row's numbers as it writes them (no parsing),
-// whatever its columns, named by its header; itasc.Log (python/itasc/_log.py) groups them.
-
-#include <stdlib.h>
+// The log is the command line's: a RunLog hands over each row's numbers (no parsing), whatever
+// its columns, named by its header, and writes log.csv and summary.json into `out` if given;
+// itasc.Log (python/itasc/_log.py) groups them.
 
 #include <algorithm>
 #include <atomic>
@@ -134,19 +132,8 @@ class PySimulator {
     sim_ = withTaskPath(tf_, [&] { return std::make_unique<Simulator>(tf_.task, tf_.simulation); });
     if (draw_initial_estimate) redraws_ = drawInitialEstimate(*sim_, tf_.simulation.seed);
     if (out) {
+      if (out->empty()) throw py::value_error("out: an empty directory name (None: no files)");
       dir_ = *out;
-    } else {
-      std::string tmpl = (std::filesystem::temp_directory_path() / "itasc-py-XXXXXX").string();
-      if (!mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a temporary directory for the log");
-      dir_ = tmpl;
-      temporary_ = true;
-    }
-  }
-  ~PySimulator() {
-    log_.reset();
-    if (temporary_) {
-      std::error_code ec;
-      std::filesystem::remove_all(dir_, ec);
     }
   }
 
@@ -228,7 +215,7 @@ class PySimulator {
   const PyTask& task() const { return task_; }
   int redraws() const { return redraws_; }
   py::object summary() const { return summary_.empty() ? py::object(py::none()) : py::module_::import("json").attr("loads")(summary_); }
-  py::object directory() const { return temporary_ ? py::object(py::none()) : py::object(py::str(dir_)); }
+  py::object directory() const { return dir_.empty() ? py::object(py::none()) : py::object(py::str(dir_)); }
 
  private:
   enum class Mode { None, Own, Plant };
@@ -266,6 +253,10 @@ class PySimulator {
   }
   py::object currentLog() {
     if (direct_) return makeLog(columns_, values_, summary(), directory());
+    if (dir_.empty())
+      throw std::runtime_error("log: a row of the log had another number of values than the header's " +
+                               std::to_string(columns_.size()) + " columns (a column written around RunLog's value "
+                               "sink); with out=DIR the log is read from DIR/log.csv instead");
     reader_.read(logPath());
     return makeLog(reader_, summary(), directory());
   }
@@ -284,7 +275,7 @@ class PySimulator {
   std::vector<double> values_;
   bool direct_ = true;
   std::string dir_, summary_;
-  bool temporary_ = false, measured_ = false;
+  bool measured_ = false;
   Mode mode_ = Mode::None;
   std::atomic<bool> busy_{false};
   int redraws_ = 0;
@@ -317,7 +308,8 @@ void bindSimulator(py::module_& m) {
            py::arg("task"), py::arg("seed") = py::none(), py::arg("dt") = py::none(), py::arg("duration") = py::none(),
            py::arg("out") = py::none(), py::arg("draw_initial_estimate") = false,
            "seed, dt (s), duration (s) override the task's simulation section as `itasc run --seed/--dt/--duration` do; "
-           "out: a directory for log.csv and summary.json (default: a temporary one, removed with the Simulator); "
+           "out: a directory for log.csv and summary.json, as `itasc run --out` writes them (default None: no files, the "
+           "log in memory only); "
            "draw_initial_estimate: start the estimator from a draw of the prior, as `--draw-initial-estimate`. "
            "Raises ConfigError with the command line's message.")
       .def("run", &PySimulator::run,

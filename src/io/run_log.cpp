@@ -53,13 +53,16 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
     initial_.push_back(sim.controller().estimator()->mean()[static_cast<Eigen::Index>(k)]);
   last_error_.assign(est.size(), kNaN);
   if (!csv_) return;
-  std::error_code ec;
-  std::filesystem::create_directories(dir_, ec);
-  if (ec) throw ConfigError(dir_ + ": cannot create the output directory: " + ec.message());
-  buffer_.resize(1 << 16);
-  out_.rdbuf()->pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
-  out_.open(dir_ + "/log.csv.partial", std::ios::binary | std::ios::trunc);
-  if (!out_) throw ConfigError(dir_ + "/log.csv.partial: cannot open for writing");
+  file_ = !dir_.empty();  // else the rows go to the value sink only (setValueSink)
+  if (file_) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir_, ec);
+    if (ec) throw ConfigError(dir_ + ": cannot create the output directory: " + ec.message());
+    buffer_.resize(1 << 16);
+    out_.rdbuf()->pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    out_.open(dir_ + "/log.csv.partial", std::ios::binary | std::ios::trunc);
+    if (!out_) throw ConfigError(dir_ + "/log.csv.partial: cannot open for writing");
+  }
   std::string h = "t";
   for (const auto& j : t.robot.joints()) h += ",q_" + j.name;
   for (const auto& j : t.robot.joints()) h += ",qdot_" + j.name;
@@ -75,7 +78,7 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
   for (const auto& m : t.measurements) h += ",z_" + m.name;
   for (const auto& u : t.uncertainty) h += ",est_" + u.name + ",sigma_" + u.name + ",true_" + u.name;
   h += ",nees,task_scale,saturated,health\n";
-  out_ << h;
+  if (file_) out_ << h;
   header_ = h;
   line_.reserve(1 << 14);
 }
@@ -85,8 +88,9 @@ void RunLog::putRaw(const char* s) {
 }
 
 void RunLog::put(double v) {
-  line_.push_back(',');
   if (values_) values_->push_back(std::isfinite(v) ? v : kNaN);
+  if (!file_) return;
+  line_.push_back(',');
   if (!std::isfinite(v)) return;  // an empty field: no value
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
@@ -214,7 +218,7 @@ void RunLog::record(const StepRecord& r) {
   line_.push_back(static_cast<char>('0' + static_cast<int>(r.status.health)));
   if (values_) values_->push_back(static_cast<double>(r.status.health));
   line_.push_back('\n');
-  out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
+  if (file_) out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
 }
 
 std::string RunLog::summaryJson(const std::string& task_path) const {
@@ -313,7 +317,7 @@ double RunLog::convergenceTime() const {
 
 std::string RunLog::finish(const std::string& task_path) {
   const std::string s = summaryJson(task_path);
-  if (!csv_) return s;
+  if (!csv_ || !file_) return s;
   out_.close();
   if (!out_) throw ConfigError(dir_ + "/log.csv.partial: write failed");
   {

@@ -27,13 +27,14 @@ struct SummaryOptions {
 class RunLog {
  public:
   /// Opens DIR/log.csv.partial (creating DIR). `write_csv` false: summary only (batches).
+  /// `write_csv` with an empty DIR: no file, the rows go to the value sink only (setValueSink).
   RunLog(const Simulator& sim, const std::string& dir, bool write_csv = true, SummaryOptions opt = {});
   void record(const StepRecord& r);
   /// Writes summary.json and moves the files into place. Returns the summary as JSON text.
   std::string finish(const std::string& task_path);
   /// Hands the CSV rows written so far to the file (a reader that follows a run: the Python
   /// module's Simulator.log()).
-  void flush() { if (csv_) out_.flush(); }
+  void flush() { if (file_) out_.flush(); }
   /// Also hands every value of each CSV row to `values` as a number (NaN for an empty field), in
   /// column order: a reader without parsing (the Python module). nullptr: off.
   void setValueSink(std::vector<double>* values) { values_ = values; }
@@ -66,6 +67,7 @@ class RunLog {
   std::vector<char> line_;
   std::vector<double>* values_ = nullptr;
   std::string header_;
+  bool file_ = false;
   // Accumulated statistics.
   struct Stat {
     double sum2 = 0, max = 0;
