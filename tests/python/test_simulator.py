@@ -52,13 +52,14 @@ def test_step_loop_equals_itasc_run(cli_log, source):
     # And what step() returned, cycle by cycle, against the columns it must equal.
     joints = task.joint_names
     assert same([r["t"] for r in records], ref["t"])
+    rec = {k: np.array([r[k] for r in records]) for k in ("q", "qdot", "z", "true_uncertainty")}
     for k, j in enumerate(joints):
-        assert same([r["q"][k] for r in records], ref["q_" + j]), j
-        assert same([r["qdot"][k] for r in records], ref["qdot_" + j]), j
+        assert same(rec["q"][:, k], ref["q_" + j]), j
+        assert same(rec["qdot"][:, k], ref["qdot_" + j]), j
     for k, m in enumerate(task.measurement_names):
-        assert same([r["z"][k] for r in records], ref["z_" + m]), m
+        assert same(rec["z"][:, k], ref["z_" + m]), m
     for k, u in enumerate(task.uncertainty_names):
-        assert same([r["true_uncertainty"][k] for r in records], ref["true_" + u]), u
+        assert same(rec["true_uncertainty"][:, k], ref["true_" + u]), u
     health = {"ok": 0, "degraded": 1, "failed": 2}
     assert same([health[r["status"].health] for r in records], ref["health"])
     # The estimate at the end against the last row's est_ and sigma_ columns.
@@ -88,6 +89,12 @@ def test_run_equals_itasc_run_and_groups(cli_log, source, tmp_path):
         log.data[0, 0] = 1.0  # read-only: no silent aliasing
     with pytest.raises(KeyError):
         log["no_such_column"]
+    # The module's log.csv reader (used should a row's values not reach the Log directly) on the
+    # file just written = csv here.
+    back = itasc._core._read_log(str(tmp_path / "run" / "log.csv"))
+    assert back.columns == header
+    for name in header:
+        assert same(back[name], ref[name]), name
 
 
 def test_plant_mode_with_own_controller_equals_run(source):
@@ -111,13 +118,3 @@ def test_plant_mode_with_own_controller_equals_run(source):
     with pytest.raises(ValueError, match="plant"):
         plant.step()
 
-
-def test_log_reader_fallback(cli_log, tmp_path, source):
-    """The module's log.csv reader (used should a row's values not reach it directly) = csv here."""
-    header, ref = cli_log
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
-    itasc.Simulator(task, seed=7, out=str(tmp_path)).run()
-    log = itasc._core._read_log(str(tmp_path / "log.csv"))
-    assert log.columns == header
-    for name in header:
-        assert same(log[name], ref[name]), name
