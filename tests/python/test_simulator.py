@@ -118,3 +118,29 @@ def test_plant_mode_with_own_controller_equals_run(source):
     with pytest.raises(ValueError, match="plant"):
         plant.step()
 
+
+
+def test_run_and_batch_release_the_gil(source):
+    """While Simulator.run / batch work in a thread, this thread keeps running."""
+    import threading
+    import time
+
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    for work in (lambda: itasc.Simulator(task, duration=8.0).run(), lambda: itasc.batch(task, runs=2, jobs=1, duration=4.0)):
+        span = []
+
+        def worker():
+            t0 = time.perf_counter()
+            work()
+            span.append(time.perf_counter() - t0)
+
+        th = threading.Thread(target=worker)
+        stamps = []
+        th.start()
+        while th.is_alive():
+            stamps.append(time.perf_counter())
+            time.sleep(0.001)
+        th.join()
+        gaps = np.diff(stamps)
+        # Holding the GIL, the worker would stop this loop for its whole run.
+        assert len(stamps) > 10 and gaps.max() < 0.5 * span[0], (gaps.max(), span[0])
