@@ -9,13 +9,13 @@ foreach(f __init__.py __init__.pyi _log.py py.typed)
   configure_file(itasc/${f} ${ITASC_PYTHON_DIR}/${f} COPYONLY)
 endforeach()
 
-# Installed where the interpreter finds it: on Debian, <prefix>/lib/python3/dist-packages (in
+# Installed where the interpreter finds it: on Debian, <prefix>/lib/pythonX.Y/dist-packages (in
 # sys.path for the prefix /usr/local); elsewhere <prefix>/lib/pythonX.Y/site-packages. Another
 # prefix: PYTHONPATH=<prefix>/<ITASC_PYTHON_INSTALL_DIR>.
 execute_process(COMMAND ${Python_EXECUTABLE} -c "import sysconfig; print(int('dist-packages' in sysconfig.get_path('purelib')))"
                 OUTPUT_VARIABLE _itasc_debian_python OUTPUT_STRIP_TRAILING_WHITESPACE)
 if(_itasc_debian_python STREQUAL "1")
-  set(_itasc_pydir lib/python3/dist-packages)
+  set(_itasc_pydir lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
 else()
   set(_itasc_pydir lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages)
 endif()
