@@ -42,8 +42,10 @@ def main():
         ax.plot(t, est, "C0", lw=1, label="estimate")
         ax.plot(t, true, "k--", lw=1, label="true")
         ax.set_ylabel(f"{u} ({unit})")
-        span = max(abs(true[-1]) * 0.5, 10 * sigma[-1], 1e-3 * k)
-        ax.set_ylim(true[-1] - span, true[-1] + span)
+        shown = np.concatenate([est[t >= 0.5], true])  # the first half second: the prior's spread
+        lo, hi = np.nanmin(shown), np.nanmax(shown)
+        pad = 0.15 * (hi - lo) + 1e-6 * k
+        ax.set_ylim(lo - pad, hi + pad)
     np.atleast_1d(axes)[0].legend(loc="upper right", ncol=3, fontsize=8)
     np.atleast_1d(axes)[-1].set_xlabel("t (s)")
     fig.suptitle(f"{task.name}, seed {a.seed}: estimates from the laser distances")
