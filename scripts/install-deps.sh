@@ -17,6 +17,8 @@ packages=(
   liborocos-bfl-dev        # reference EKF (benchmarks and tests only)
   python3-matplotlib python3-numpy  # `itasc plot`
   chromium                 # the viewer's tests (headless, driven by puppeteer-core)
+  pybind11-dev python3-dev python3-pytest  # the Python module `itasc` (python/) and its tests
+  python3-pykdl            # reference kinematics for the Python tests (tests/python)
 )
 # The viewer's bundle (npm ci at build time): node and npm from Debian, only where the commands
 # are missing. Some machines have a nodejs package (nodesource) that already provides npm and

@@ -54,13 +54,16 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
     initial_.push_back(sim.controller().estimator()->mean()[static_cast<Eigen::Index>(k)]);
   last_error_.assign(est.size(), kNaN);
   if (!csv_) return;
-  std::error_code ec;
-  std::filesystem::create_directories(dir_, ec);
-  if (ec) throw ConfigError(dir_ + ": cannot create the output directory: " + ec.message());
-  buffer_.resize(1 << 16);
-  out_.rdbuf()->pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
-  out_.open(dir_ + "/log.csv.partial", std::ios::binary | std::ios::trunc);
-  if (!out_) throw ConfigError(dir_ + "/log.csv.partial: cannot open for writing");
+  file_ = !dir_.empty();  // else the rows go to the value sink only (setValueSink)
+  if (file_) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir_, ec);
+    if (ec) throw ConfigError(dir_ + ": cannot create the output directory: " + ec.message());
+    buffer_.resize(1 << 16);
+    out_.rdbuf()->pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    out_.open(dir_ + "/log.csv.partial", std::ios::binary | std::ios::trunc);
+    if (!out_) throw ConfigError(dir_ + "/log.csv.partial: cannot open for writing");
+  }
   std::string h = "t";
   for (const auto& j : t.robot.joints()) h += ",q_" + j.name;
   for (const auto& j : t.robot.joints()) h += ",qdot_" + j.name;
@@ -78,7 +81,8 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
   h += ",nees,task_scale,saturated,health,held";
   for (const auto& f : t.features) h += ",health_" + f.name;
   h += "\n";
-  out_ << h;
+  if (file_) out_ << h;
+  header_ = h;
   line_.reserve(1 << 14);
 }
 
@@ -87,6 +91,8 @@ void RunLog::putRaw(const char* s) {
 }
 
 void RunLog::put(double v) {
+  if (values_) values_->push_back(std::isfinite(v) ? v : kNaN);
+  if (!file_) return;
   line_.push_back(',');
   if (!std::isfinite(v)) return;  // an empty field: no value
   char buf[32];
@@ -211,6 +217,7 @@ void RunLog::record(const StepRecord& r) {
   {
     char buf[32];
     const auto res = std::to_chars(buf, buf + sizeof buf, r.t);
+    if (values_) values_->push_back(r.t);
     line_.insert(line_.end(), buf, res.ptr);
   }
   for (int i = 0; i < t.numJoints(); ++i) put((*r.q)[i]);
@@ -239,13 +246,18 @@ void RunLog::record(const StepRecord& r) {
   put(static_cast<double>(r.status.solver.saturated));
   line_.push_back(',');
   line_.push_back(static_cast<char>('0' + static_cast<int>(r.status.health)));
+  if (values_) values_->push_back(static_cast<double>(r.status.health));
   putRaw(r.status.held ? ",1" : ",0");
+  if (values_) values_->push_back(r.status.held ? 1.0 : 0.0);
+  // A feature's state as its name in the file; to the value sink as its FeatureState index
+  // (0 ok, 1 degraded, 2 dropped, 3 re-acquiring, 4 held).
   for (int f = 0; f < t.numFeatures(); ++f) {
     line_.push_back(',');
     putRaw(toString(ctl.health().state(f)));
+    if (values_) values_->push_back(static_cast<double>(static_cast<int>(ctl.health().state(f))));
   }
   line_.push_back('\n');
-  out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
+  if (file_) out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
 }
 
 std::string RunLog::summaryJson(const std::string& task_path) const {
@@ -421,7 +433,7 @@ double RunLog::convergenceTime() const {
 
 std::string RunLog::finish(const std::string& task_path) {
   const std::string s = summaryJson(task_path);
-  if (!csv_) return s;
+  if (!csv_ || !file_) return s;
   out_.close();
   if (!out_) throw ConfigError(dir_ + "/log.csv.partial: write failed");
   {

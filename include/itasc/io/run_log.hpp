@@ -33,12 +33,21 @@ struct SummaryOptions {
 class RunLog {
  public:
   /// Opens DIR/log.csv.partial (creating DIR). `write_csv` false: summary only (batches).
+  /// `write_csv` with an empty DIR: no file, the rows go to the value sink only (setValueSink).
   RunLog(const Simulator& sim, const std::string& dir, bool write_csv = true, SummaryOptions opt = {});
   void record(const StepRecord& r);
   /// Whether the last record() wrote a row to log.csv (the rows the view data follows).
   bool wroteRow() const { return wrote_row_; }
   /// Writes summary.json and moves the files into place. Returns the summary as JSON text.
   std::string finish(const std::string& task_path);
+  /// Hands the CSV rows written so far to the file (a reader that follows a run: the Python
+  /// module's Simulator.log()).
+  void flush() { if (file_) out_.flush(); }
+  /// Also hands every value of each CSV row to `values` as a number (NaN for an empty field), in
+  /// column order: a reader without parsing (the Python module). nullptr: off.
+  void setValueSink(std::vector<double>* values) { values_ = values; }
+  /// The CSV header line (empty when the log writes no CSV).
+  const std::string& header() const { return header_; }
   /// The summary without writing anything (for batches).
   std::string summaryJson(const std::string& task_path) const;
 
@@ -72,6 +81,9 @@ class RunLog {
   std::vector<char> line_;
   RowDecimator decimator_;  // log.csv's rows (simulation.log_rate)
   bool wrote_row_ = false;
+  std::vector<double>* values_ = nullptr;
+  std::string header_;
+  bool file_ = false;
   // Accumulated statistics.
   struct Stat {
     double sum2 = 0, max = 0;
