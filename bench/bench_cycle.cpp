@@ -9,6 +9,7 @@
 //
 //   Cycle          the whole cycle (q, z) -> qdot, estimate updated
 //   Cycle_ukf      itasc's cycle with estimator.type ukf (itasc only)
+//   Cycle_particle itasc's cycle with estimator.type particle, 1000 particles (itasc only)
 //   Kinematics     robot FK + Jacobians, loop poses, J_q, J_u, J_vkc and M = J_vkc^-1 [J_q J_u]
 //                  per VKC, at fixed (chi_u, chi_f) (itasc: loopPoses + loopJacobians)
 //   Solve          qdot from A, b (itasc: VelocitySolver::solve; peer: JacobiSVD pseudoinverse)
@@ -28,6 +29,7 @@ struct Fig3 {
   TaskFile shipped;
   Task plain;
   Task plain_ukf;  // plain with estimator.type ukf
+  Task plain_particle;  // plain with estimator.type particle, 1000 particles
   std::vector<CycleState> states;
   std::vector<LinearizedMeasurements> lin;  // itasc's linearisation at each state
   std::vector<Eigen::MatrixXd> A;           // A and b of itasc's cycle at each state
@@ -42,6 +44,9 @@ const Fig3& fig3() {
     d.plain = plainEkfTask(d.shipped.task);
     d.plain_ukf = d.plain;
     d.plain_ukf.estimator.type = EstimatorOptions::Type::Ukf;
+    d.plain_particle = d.plain;
+    d.plain_particle.estimator.type = EstimatorOptions::Type::Particle;
+    d.plain_particle.estimator.particles = 1000;
     d.states = recordStates(d.shipped, 2.0, kStates, 1);
     auto c = itascControllerAt(d.plain, d.states[0]);
     Eigen::VectorXd qdot(d.plain.numJoints());
@@ -105,6 +110,31 @@ void BM_itasc_Cycle_ukf(benchmark::State& state) {
   sink("BM_itasc_Cycle_ukf", sum);
 }
 BENCHMARK(BM_itasc_Cycle_ukf);
+
+/// The same cycle with the particle filter (estimator.type particle, 1000 particles, one
+/// tempering stage: 1000 evaluations of the readings through both loops besides the mean's),
+/// its particles drawn from the recorded estimate's mean and covariance at each restart.
+void BM_itasc_Cycle_particle(benchmark::State& state) {
+  const Fig3& f = fig3();
+  auto c = itascControllerAt(f.plain_particle, f.states[0]);
+  Eigen::VectorXd qdot(f.plain_particle.numJoints());
+  std::size_t i = 0;
+  double sum = 0;
+  for (auto _ : state) {
+    if (i == kStates) {
+      state.PauseTiming();
+      c = itascControllerAt(f.plain_particle, f.states[0]);
+      i = 0;
+      state.ResumeTiming();
+    }
+    const CycleState& s = f.states[i++];
+    (void)c->step(s.t, s.q, s.z, qdot);
+    sum += qdot[0] + c->estimator()->mean()[0];
+    benchmark::ClobberMemory();
+  }
+  sink("BM_itasc_Cycle_particle", sum);
+}
+BENCHMARK(BM_itasc_Cycle_particle);
 
 void BM_peer_Cycle(benchmark::State& state) {
   const Fig3& f = fig3();

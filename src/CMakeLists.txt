@@ -17,6 +17,9 @@ add_library(itasc
   estimation/extended_kalman_filter.cpp
   estimation/unscented_kalman_filter.cpp
   estimation/make_estimator.cpp
+  estimation/particle_filter.cpp
+  estimation/multi_hypothesis_start.cpp
+  estimation/hand_over_estimator.cpp
   task/measurement_model.cpp
   runtime/loop_set.cpp
   runtime/estimation_stage.cpp

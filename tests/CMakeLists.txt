@@ -21,6 +21,7 @@ add_executable(itasc_tests
   unit/test_uncertainty_models.cpp
   unit/test_estimator_recovery.cpp
   unit/test_unscented_kalman_filter.cpp
+  unit/test_particle_filter.cpp
   ${PROJECT_SOURCE_DIR}/bench/peer_stack.cpp
 )
 target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main itasc_warnings)

@@ -113,6 +113,19 @@ void RunLog::record(const StepRecord& r) {
   est_lockouts_ += r.status.estimator.lockout_recoveries;
   est_spread_reductions_ += r.status.estimator.spread_reductions;
   est_sigma_failed_ += r.status.estimator.sigma_points_failed;
+  if (r.status.estimator.handed_over) est_hand_over_time_ = r.t;
+  if (r.status.estimator.ess > 0) {
+    ++est_updates_;
+    est_ess_sum_ += r.status.estimator.ess;
+    est_ess_min_ = std::min(est_ess_min_, r.status.estimator.ess);
+    est_resampled_ += r.status.estimator.resampled;
+    if (r.status.estimator.used > 0) {
+      est_tempering_sum_ += r.status.estimator.tempering;
+      ++est_tempering_count_;
+      est_tempered_ += r.status.estimator.tempering < 1.0 - 1e-12;
+    }
+  }
+  if (r.status.estimator.hypotheses > 0) est_hypotheses_last_ = r.status.estimator.hypotheses;
   step_times_.push_back(r.step_seconds);
 
   for (int i = 0; i < t.numConstraints(); ++i) {
@@ -282,6 +295,14 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
       j["measurements"]["sigma_point_spread_reductions"] = est_spread_reductions_;
       j["measurements"]["sigma_point_sets_failed"] = est_sigma_failed_;
     }
+    if (est_updates_ > 0)  // a particle filter: its effective sample size and tempering
+      j["particles"] = {{"ess_mean", est_ess_sum_ / static_cast<double>(est_updates_)},
+                        {"ess_min", est_ess_min_},
+                        {"resampling_steps", est_resampled_},
+                        {"cycles_tempered", est_tempered_},
+                        {"tempering_mean", est_tempering_count_ > 0 ? est_tempering_sum_ / static_cast<double>(est_tempering_count_) : 0.0}};
+    if (est_hypotheses_last_ > 0) j["hypotheses_alive"] = est_hypotheses_last_;
+    if (t.estimator.hand_over) j["hand_over_time"] = est_hand_over_time_;
   }
   json st;
   st["median_us"] = percentile(step_times_, 0.5) * 1e6;

@@ -161,7 +161,24 @@ std::string describeTask(const TaskFile& tf) {
     << ", singular_rcond " << fmt("%.3g", c.singular_rcond) << ", degraded_rcond " << fmt("%.3g", c.degraded_rcond)
     << (c.closed_form ? ", laser loops in closed form" : ", laser loops by Gauss-Newton") << "\n";
   const auto& e = t.estimator;
-  if (e.type == EstimatorOptions::Type::Ukf)
+  if (e.type == EstimatorOptions::Type::Particle)
+    o << "estimator: type particle (particle filter: " << e.particles << " particles, resample below ESS "
+      << fmt("%.6g", e.resample_ess) << " N, tempering to ESS " << fmt("%.6g", e.tempering_ess) << " N in at most "
+      << e.tempering_stages << " stage(s) per cycle, Liu-West discount " << fmt("%.6g", e.liu_west_discount)
+      << ", seed " << e.seed << "), gate " << fmt("%.6g", e.gate) << " (nu^2/S), lockout " << e.lockout
+      << " readings, fading_period " << fmt("%.6g", e.fading_period) << " s\n";
+  else if (e.type == EstimatorOptions::Type::MultiHypothesis)
+    o << "estimator: type multi_hypothesis (" << e.hypotheses << " unscented Kalman filters from draws over the prior, "
+      << "spread " << (e.hypothesis_spread > 0 ? fmt("%.6g", e.hypothesis_spread) : std::string("auto"))
+      << ", seed " << e.seed << "; the best by posterior weight), gate " << fmt("%.6g", e.gate) << " (nu^2/S), lockout "
+      << e.lockout << " readings, fading_period " << fmt("%.6g", e.fading_period) << " s\n";
+  if (e.hand_over)
+    o << "estimator: hand-over after " << fmt("%.6g", e.hand_over_after) << " s to type " << toString(e.hand_over_to)
+      << " (below)\n";
+  const bool sampling = e.type == EstimatorOptions::Type::Particle || e.type == EstimatorOptions::Type::MultiHypothesis;
+  const EstimatorOptions::Type kalman = e.hand_over ? e.hand_over_to : e.type;
+  if (sampling && !e.hand_over) {
+  } else if (kalman == EstimatorOptions::Type::Ukf)
     o << "estimator: type ukf (unscented Kalman filter, scaled sigma points: ukf_alpha " << fmt("%.6g", e.ukf_alpha)
       << ", ukf_beta " << fmt("%.6g", e.ukf_beta) << ", ukf_kappa " << fmt("%.6g", e.ukf_kappa) << ", ukf_retries "
       << e.ukf_retries << "), gate " << fmt("%.6g", e.gate) << " (nu^2/S), lockout " << e.lockout

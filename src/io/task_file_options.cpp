@@ -30,23 +30,75 @@ void parseConsistency(const Node& c, ConsistencyOptions& o) {
 void parseEstimator(const Node& e, Task& task) {
   e.allowKeys({"type", "gate", "fading_period", "second_order", "second_order_threshold", "second_order_recheck",
                "iterations", "lockout", "observability_window", "observability_check", "observability_threshold",
-               "startup_batch", "startup_batch_per_cycle", "ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries"});
+               "startup_batch", "startup_batch_per_cycle", "ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries",
+               "particles", "resample_ess", "tempering_ess", "tempering_stages", "liu_west_discount", "seed",
+               "hypotheses", "hypothesis_spread", "hand_over"});
   using Type = EstimatorOptions::Type;
+  EstimatorOptions& o = task.estimator;
   if (e.has("type")) {
     const std::string type = e["type"].toString();
-    if (type == "ekf") task.estimator.type = Type::Ekf;
-    else if (type == "ukf") task.estimator.type = Type::Ukf;
-    else e["type"].fail("unknown estimator type '" + type + "' (ekf, ukf)");
+    if (type == "ekf") o.type = Type::Ekf;
+    else if (type == "ukf") o.type = Type::Ukf;
+    else if (type == "particle") o.type = Type::Particle;
+    else if (type == "multi_hypothesis") o.type = Type::MultiHypothesis;
+    else e["type"].fail("unknown estimator type '" + type + "' (ekf, ukf, particle, multi_hypothesis)");
   }
-  // Keys of one estimator given to the other are refused, not silently ignored.
-  const char* ekf_only[] = {"second_order", "second_order_threshold", "second_order_recheck", "iterations"};
-  const char* ukf_only[] = {"ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries"};
-  if (task.estimator.type == Type::Ukf) {
-    for (const char* k : ekf_only)
-      if (e.has(k)) e[k].fail("applies to estimator type ekf only (this estimator is ukf)");
-  } else {
-    for (const char* k : ukf_only)
-      if (e.has(k)) e[k].fail("applies to estimator type ukf only (set estimator.type: ukf)");
+  if (e.has("hand_over")) {
+    const Node h = e["hand_over"];
+    h.allowKeys({"to", "after"});
+    if (o.type != Type::Particle && o.type != Type::MultiHypothesis)
+      h.fail(std::string("a hand-over starts from estimator type particle or multi_hypothesis (this estimator is ") +
+             toString(o.type) + ")");
+    const std::string to = h.required("to").toString();
+    if (to == "ekf") o.hand_over_to = Type::Ekf;
+    else if (to == "ukf") o.hand_over_to = Type::Ukf;
+    else h["to"].fail("unknown estimator '" + to + "' to hand over to (ekf, ukf)");
+    o.hand_over = true;
+    o.hand_over_after = h.positive("after", o.hand_over_after);
+  }
+  // Keys of one estimator given to another are refused, not silently ignored. A hand-over's
+  // second estimator takes its own keys; the multi-hypothesis start's hypotheses are UKFs.
+  auto runs = [&](Type t) { return o.type == t || (o.hand_over && o.hand_over_to == t); };
+  const bool ukf_keys = runs(Type::Ukf) || o.type == Type::MultiHypothesis;
+  const std::string this_one = o.hand_over ? std::string(toString(o.type)) + " handing over to " + toString(o.hand_over_to)
+                                           : std::string(toString(o.type));
+  for (const char* k : {"second_order", "second_order_threshold", "second_order_recheck", "iterations"})
+    if (!runs(Type::Ekf) && e.has(k)) e[k].fail("applies to estimator type ekf only (this estimator is " + this_one + ")");
+  for (const char* k : {"ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries"})
+    if (!ukf_keys && e.has(k))
+      e[k].fail("applies to estimator type ukf only (and to the hypotheses of multi_hypothesis; this estimator is " +
+                this_one + ")");
+  for (const char* k : {"particles", "resample_ess", "tempering_ess", "tempering_stages", "liu_west_discount"})
+    if (o.type != Type::Particle && e.has(k))
+      e[k].fail("applies to estimator type particle only (this estimator is " + this_one + ")");
+  for (const char* k : {"hypotheses", "hypothesis_spread"})
+    if (o.type != Type::MultiHypothesis && e.has(k))
+      e[k].fail("applies to estimator type multi_hypothesis only (this estimator is " + this_one + ")");
+  if (e.has("seed") && o.type != Type::Particle && o.type != Type::MultiHypothesis)
+    e["seed"].fail("applies to estimator types particle and multi_hypothesis only (this estimator is " + this_one + ")");
+  o.particles = e.intIn("particles", o.particles, 1, 1000000, "must be from 1 to 1000000 particles");
+  o.tempering_stages = e.intIn("tempering_stages", o.tempering_stages, 1, 100, "must be from 1 to 100 stages per cycle");
+  o.hypotheses = e.intIn("hypotheses", o.hypotheses, 2, 256, "must be from 2 to 256 hypotheses");
+  if (e.has("seed")) {
+    const long sd = e["seed"].toInt();
+    if (sd < 0) e["seed"].fail("must not be negative, got " + std::to_string(sd));
+    o.seed = static_cast<std::uint64_t>(sd);
+  }
+  for (const char* k : {"resample_ess", "tempering_ess"}) {
+    if (!e.has(k)) continue;
+    const double v = e[k].toDouble();
+    if (!(v > 0 && v <= 1)) e[k].fail("must be in (0, 1] (a fraction of the particles), got " + Node::fmt(v));
+    (std::string(k) == "resample_ess" ? o.resample_ess : o.tempering_ess) = v;
+  }
+  if (e.has("liu_west_discount")) {
+    const double v = e["liu_west_discount"].toDouble();
+    if (!(v > 1.0 / 3.0 && v < 1)) e["liu_west_discount"].fail("must be in (1/3, 1), got " + Node::fmt(v));
+    o.liu_west_discount = v;
+  }
+  if (e.has("hypothesis_spread")) {
+    const double v = e["hypothesis_spread"].toDouble();
+    if (!(v >= 0 && v < 1)) e["hypothesis_spread"].fail("must be in (0, 1) (0: the default), got " + Node::fmt(v));
+    o.hypothesis_spread = v;
   }
   if (e.has("ukf_alpha")) {
     const double a = e["ukf_alpha"].toDouble();

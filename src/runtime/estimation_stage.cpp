@@ -32,8 +32,8 @@ EstimationStage::EstimationStage(const Task& task, LoopSet& loops)
   } catch (const std::invalid_argument& e) {
     throw ConfigError("task '" + task_.name + "': estimator: " + e.what());
   }
-  sigma_points_ = task_.estimator.type == EstimatorOptions::Type::Ukf;
-  if (sigma_points_) {
+  sigma_points_ = estimator_->evaluatesAwayFromMean();
+  if (estimator_->mayEvaluateAwayFromMean()) {
     for (int f = 0; f < task_.numFeatures(); ++f) {
       sigma_loops_.emplace_back(task_, f);
       sigma_loops_.back().h_rows = loops_.loop(f).h_rows;  // the rows the readings read
@@ -140,6 +140,7 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
   chiu_ = &chiu;
   st_ = &st;
   fresh_ = true;
+  sigma_points_ = !sigma_loops_.empty() && estimator_->evaluatesAwayFromMean();  // changes at a hand-over
   st.estimator = estimator_->correct(*this, meas_);
   st.estimator.loop_failed = failed_before || isFailure(st.worst_loop);
   takeMean(chiu);

@@ -20,8 +20,10 @@
 // An estimator sees the measurement equation z = h(x) + v through a MeasurementFunction: it
 // may evaluate h, H and the Hessians at any x, as often as it needs in a cycle (the EKF at its
 // mean, and again at each iterate of the iterated update; a UKF at its sigma points; a
-// smoother over a window). Two estimators implement the interface: ExtendedKalmanFilter
-// (below) and UnscentedKalmanFilter (unscented_kalman_filter.hpp); makeEstimator
+// smoother over a window). Estimators implementing the interface: ExtendedKalmanFilter
+// (below), UnscentedKalmanFilter (unscented_kalman_filter.hpp), ParticleFilter
+// (particle_filter.hpp), MultiHypothesisStart (multi_hypothesis_start.hpp) and the hand-over
+// chain HandOverEstimator (hand_over_estimator.hpp); makeEstimator
 // (make_estimator.hpp) builds the one `estimator.type` names. The runtime implements it through the position loops
 // (task/measurement_model.hpp) and makes chi_f consistent with (q, x) before and after
 // correct(). No method allocates or throws after construction.
@@ -54,6 +56,16 @@ struct EstimatorReport {
   /// carried no information (a laser kept still sees one combination only).
   std::uint64_t unobservable = 0;
   double nis = 0.0;          ///< sum of normalised innovations squared of the used measurements
+  /// Particle filter: effective sample size after the update (1 / sum w^2, of `particles`),
+  /// the exponent of this cycle's likelihood taken (1: all of it; below 1: tempered, the rest
+  /// left out), and resampling steps in the cycle.
+  double ess = 0.0;
+  double tempering = 0.0;
+  int resampled = 0;
+  /// Multi-hypothesis start: hypotheses still alive after the update.
+  int hypotheses = 0;
+  /// Hand-over: the estimator handed over to its successor in this cycle's time update.
+  bool handed_over = false;
 };
 
 /// The measurement model linearised at the current estimate, for m scalar readings.
@@ -115,8 +127,15 @@ class Estimator {
   /// The same in the cycle (no allocation, no exception): false, and the state kept, if the
   /// covariance is not finite and positive definite or a size differs.
   virtual bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) = 0;
-  /// "ekf", "ukf": the estimator.type that builds this estimator.
+  /// "ekf", "ukf", "particle", "multi_hypothesis": the estimator.type that builds this
+  /// estimator ("particle+ekf" for a hand-over chain).
   virtual const char* name() const = 0;
+  /// True while correct() evaluates h away from the mean it reported (sigma points, particles,
+  /// hypotheses; MeasurementFunction::evaluate, or linearize after the first call): the runtime
+  /// evaluates those on scratch loops and leaves the cycle's loops at the mean.
+  virtual bool evaluatesAwayFromMean() const { return false; }
+  /// True if it may ever do so (configuration: the runtime allocates its scratch loops).
+  virtual bool mayEvaluateAwayFromMean() const { return evaluatesAwayFromMean(); }
 };
 
 /// Extended Kalman filter with fading memory, Joseph-form update, gating and a

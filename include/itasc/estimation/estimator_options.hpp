@@ -2,12 +2,15 @@
 // Options of the estimators (estimator.hpp) and of the start-up batch, in the estimation
 // layer: the task model holds one.
 
+#include <cstdint>
+
 namespace itasc {
 
 struct EstimatorOptions {
   /// Which estimator (estimation/make_estimator.hpp): the extended Kalman filter of the paper,
-  /// or the unscented Kalman filter (unscented_kalman_filter.hpp).
-  enum class Type { Ekf, Ukf } type = Type::Ekf;
+  /// the unscented Kalman filter (unscented_kalman_filter.hpp), the particle filter
+  /// (particle_filter.hpp) or the multi-hypothesis start (multi_hypothesis_start.hpp).
+  enum class Type { Ekf, Ukf, Particle, MultiHypothesis } type = Type::Ekf;
   /// Mahalanobis gate on each scalar innovation: rejected if nu^2 / S > gate (default 16,
   /// i.e. 4 sigma; a consistent filter rejects 6e-5 of good readings).
   double gate = 16.0;
@@ -53,9 +56,40 @@ struct EstimatorOptions {
   double ukf_beta = 2.0;
   double ukf_kappa = 0.0;
   int ukf_retries = 6;
+  /// Particle filter (type Particle, particle_filter.hpp): `particles` particles; systematic
+  /// resampling when the effective sample size falls below `resample_ess` N; adaptive
+  /// tempering: each stage takes the largest exponent of the likelihood that keeps the
+  /// conditional ESS at `tempering_ess` N, at most `tempering_stages` stages (N evaluations of h
+  /// each) per cycle, the rest of that cycle's likelihood left out; Liu-West kernel shrinkage
+  /// with discount `liu_west_discount` after each resampling. `seed` seeds its random numbers
+  /// (and the multi-hypothesis start's draws).
+  int particles = 1000;
+  double resample_ess = 0.5;
+  double tempering_ess = 0.5;
+  int tempering_stages = 1;
+  double liu_west_discount = 0.98;
+  std::uint64_t seed = 1;
+  /// Multi-hypothesis start (type MultiHypothesis, multi_hypothesis_start.hpp): `hypotheses`
+  /// unscented Kalman filters from stratified draws over the prior, each with covariance
+  /// hypothesis_spread^2 P0 (0: Silverman's factor for `hypotheses` points in n dimensions).
+  int hypotheses = 16;
+  double hypothesis_spread = 0.0;
+  /// Hand-over (hand_over_estimator.hpp): after `hand_over_after` seconds the estimator hands
+  /// its mean and covariance to a new estimator of type `hand_over_to` (Ekf or Ukf).
+  bool hand_over = false;
+  Type hand_over_to = Type::Ekf;
+  double hand_over_after = 1.0;
 };
 
-/// "ekf" or "ukf".
-inline const char* toString(EstimatorOptions::Type t) { return t == EstimatorOptions::Type::Ukf ? "ukf" : "ekf"; }
+/// "ekf", "ukf", "particle" or "multi_hypothesis".
+inline const char* toString(EstimatorOptions::Type t) {
+  switch (t) {
+    case EstimatorOptions::Type::Ukf: return "ukf";
+    case EstimatorOptions::Type::Particle: return "particle";
+    case EstimatorOptions::Type::MultiHypothesis: return "multi_hypothesis";
+    case EstimatorOptions::Type::Ekf: break;
+  }
+  return "ekf";
+}
 
 }  // namespace itasc

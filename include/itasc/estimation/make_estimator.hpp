@@ -8,8 +8,9 @@
 
 namespace itasc {
 
-/// Configuration time: the estimator of `options.type` (ExtendedKalmanFilter or
-/// UnscentedKalmanFilter) with prior (mean, covariance), per-state fading factors and
+/// Configuration time: the estimator of `options.type` (ExtendedKalmanFilter,
+/// UnscentedKalmanFilter, ParticleFilter or MultiHypothesisStart), wrapped in a
+/// HandOverEstimator to a second one of type `options.hand_over_to` if `options.hand_over`, with prior (mean, covariance), per-state fading factors and
 /// process noise (unit/sqrt(s)), for up to `max_measurements` readings per cycle. Throws
 /// std::invalid_argument on bad sizes or values.
 std::unique_ptr<Estimator> makeEstimator(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance,

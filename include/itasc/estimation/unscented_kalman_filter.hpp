@@ -71,6 +71,7 @@ class UnscentedKalmanFilter final : public Estimator {
   void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
   bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
   const char* name() const override { return "ukf"; }
+  bool evaluatesAwayFromMean() const override { return true; }
 
   /// Of the last correct() that evaluated a sigma-point set, over the readings it used and
   /// gated (the other rows are 0): the predicted readings sum W^m Y, the innovation covariance

@@ -86,6 +86,10 @@ class RunLog {
   long damped_ = 0, scaled_ = 0, level_not_achieved_ = 0, loop_degraded_ = 0, loop_failed_ = 0;
   long watchdog_ = 0, joint_limited_ = 0, est_lockouts_ = 0, est_used_ = 0, est_skipped_ = 0, est_gated_ = 0, est_rejected_ = 0, invalid_input_ = 0, nan_in_log_ = 0;
   long est_spread_reductions_ = 0, est_sigma_failed_ = 0;  // UKF only
+  // Particle filter / multi-hypothesis start / hand-over (issue 12).
+  long est_updates_ = 0, est_resampled_ = 0, est_tempered_ = 0, est_tempering_count_ = 0;
+  double est_ess_sum_ = 0, est_ess_min_ = 1e300, est_tempering_sum_ = 0, est_hand_over_time_ = -1;
+  int est_hypotheses_last_ = 0;
   double t_end_ = 0;
   long rows_ = 0;
 };

@@ -63,7 +63,7 @@ class EstimationStage final : private MeasurementFunction {
   LoopSet& loops_;
   MeasurementModel model_;
   std::unique_ptr<Estimator> estimator_;
-  bool sigma_points_ = false;            // a UKF: evaluations away from the mean are its sigma points
+  bool sigma_points_ = false;            // the estimator evaluates away from its mean (UKF, particles, hypotheses)
   /// UKF: the readings at a sigma point x on the scratch loops; with `with_h`, H as well.
   bool evaluateSigmaPoint(const Eigen::VectorXd& x, bool with_h, LinearizedMeasurements& out);
   bool evaluate(const Eigen::VectorXd& x, LinearizedMeasurements& out) override;

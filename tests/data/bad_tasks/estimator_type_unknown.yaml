@@ -1,4 +1,4 @@
-# FAULT: estimator.type is "kalman" (ekf or ukf).
+# FAULT: estimator.type is "kalman" (ekf, ukf, particle or multi_hypothesis).
 # Otherwise valid: examples/laser_tracing_known.yaml reduced to laser a on the plane.
 
 name: small_laser_task

@@ -1,0 +1,57 @@
+#pragma once
+// Hand-over between estimators (issue 12, item 5; docs/estimation.md "Hand-over"): a first
+// estimator (a particle filter, a multi-hypothesis start) runs for `after` seconds of time
+// updates; then, at the end of the time update in which that time is reached, the second
+// (an EKF or a UKF, built at configuration time) restarts from the first's mean and covariance
+// and runs from there on. If that covariance is not positive definite, the first keeps running
+// and the hand-over is tried again at the next time update. The first is no longer updated
+// after the hand-over. reset() goes back to the first. No allocation or exception in the cycle.
+
+#include <memory>
+#include <string>
+
+#include "itasc/estimation/estimator.hpp"
+
+namespace itasc {
+
+class HandOverEstimator final : public Estimator {
+ public:
+  /// Takes both estimators (of the same state size); `after` > 0 seconds. Throws
+  /// std::invalid_argument on null estimators, different sizes or a bad time.
+  HandOverEstimator(std::unique_ptr<Estimator> first, std::unique_ptr<Estimator> second, double after);
+
+  void predict(double dt, const Eigen::VectorXd& velocity) override;
+  EstimatorReport correct(MeasurementFunction& h, LinearizedMeasurements& m) override;
+  double secondOrderRatio() const override { return active_->secondOrderRatio(); }
+  const Eigen::MatrixXd& unseenDirections(int& count) const override { return active_->unseenDirections(count); }
+  const Eigen::VectorXd& mean() const override { return active_->mean(); }
+  const Eigen::MatrixXd& covariance() const override { return active_->covariance(); }
+  /// Configuration time: the first estimator from this prior, the hand-over ahead again.
+  void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
+  /// In the cycle: restarts the active estimator.
+  bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
+  /// "first+second", e.g. "particle+ekf".
+  const char* name() const override { return name_.c_str(); }
+  bool evaluatesAwayFromMean() const override { return active_->evaluatesAwayFromMean(); }
+  bool mayEvaluateAwayFromMean() const override {
+    return first_->mayEvaluateAwayFromMean() || second_->mayEvaluateAwayFromMean();
+  }
+
+  bool handedOver() const { return active_ == second_.get(); }
+  /// Seconds of time updates so far, and the time of the hand-over (-1 before it).
+  double elapsed() const { return elapsed_; }
+  double handOverTime() const { return hand_over_time_; }
+  const Estimator& first() const { return *first_; }
+  const Estimator& second() const { return *second_; }
+  Estimator& first() { return *first_; }
+  Estimator& second() { return *second_; }
+
+ private:
+  std::unique_ptr<Estimator> first_, second_;
+  Estimator* active_;
+  double after_, elapsed_ = 0.0, hand_over_time_ = -1.0;
+  bool handed_this_cycle_ = false;
+  std::string name_;
+};
+
+}  // namespace itasc

@@ -1,0 +1,50 @@
+#include "itasc/estimation/hand_over_estimator.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace itasc {
+
+HandOverEstimator::HandOverEstimator(std::unique_ptr<Estimator> first, std::unique_ptr<Estimator> second, double after)
+    : first_(std::move(first)), second_(std::move(second)), active_(first_.get()), after_(after) {
+  if (!first_ || !second_) throw std::invalid_argument("HandOverEstimator: two estimators needed");
+  if (first_->mean().size() != second_->mean().size())
+    throw std::invalid_argument("HandOverEstimator: the estimators' state sizes differ");
+  if (!(after > 0) || !std::isfinite(after)) throw std::invalid_argument("hand_over.after must be positive");
+  name_ = std::string(first_->name()) + "+" + second_->name();
+}
+
+void HandOverEstimator::predict(double dt, const Eigen::VectorXd& velocity) {
+  active_->predict(dt, velocity);
+  if (!(dt > 0) || !std::isfinite(dt)) return;
+  elapsed_ += dt;
+  if (active_ == first_.get() && elapsed_ >= after_ - 1e-9 * dt) {
+    if (second_->restart(first_->mean(), first_->covariance())) {
+      active_ = second_.get();
+      hand_over_time_ = elapsed_;
+      handed_this_cycle_ = true;
+    }
+  }
+}
+
+EstimatorReport HandOverEstimator::correct(MeasurementFunction& h, LinearizedMeasurements& m) {
+  EstimatorReport rep = active_->correct(h, m);
+  rep.handed_over = handed_this_cycle_;
+  handed_this_cycle_ = false;
+  return rep;
+}
+
+void HandOverEstimator::reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
+  first_->reset(mean, covariance);
+  second_->reset(mean, covariance);
+  active_ = first_.get();
+  elapsed_ = 0.0;
+  hand_over_time_ = -1.0;
+  handed_this_cycle_ = false;
+}
+
+bool HandOverEstimator::restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
+  return active_->restart(mean, covariance);
+}
+
+}  // namespace itasc
