@@ -18,6 +18,30 @@ double nearestTurn(double a, double ref) { return a + kTwoPi * std::nearbyint((r
 
 }  // namespace
 
+double laserDistance(const VirtualKinematicChain& f, const LoopData& d) {
+  // closeLaserLoop's submotions I and III, for z only (the same expressions, the same tests).
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const Pose& X1 = d.X_W_O1;
+  const Pose& X2 = d.X_W_O2;
+  const Eigen::Vector3d dir = X1.R.transpose() * X2.R.col(2);  // the beam in o1
+  Eigen::Vector3d p;
+  p.noalias() = X1.R.transpose() * (X2.p - X1.p);
+  if (!p.allFinite() || !dir.allFinite()) return kNaN;
+  if (f.kind != &laserOnCylinderKind()) {
+    if (!(dir.z() < 0 && p.z() > 0)) return kNaN;
+    return -p.z() / dir.z();
+  }
+  const double R = f.radius;
+  const double a = dir.y() * dir.y() + dir.z() * dir.z();
+  const double b = p.y() * dir.y() + p.z() * dir.z();
+  const double c = p.y() * p.y() + p.z() * p.z() - R * R;
+  const double disc = b * b - a * c;
+  if (!(a > 1e-12 && disc > 0)) return kNaN;
+  const double root = std::sqrt(disc);
+  const double z = b <= 0 ? c / (root - b) : -(b + root) / a;
+  return z > 0 ? z : kNaN;
+}
+
 bool closeLaserLoop(const VirtualKinematicChain& f, double tolerance, LoopData& d) {
   if (!d.chif.allFinite()) return false;  // no branch to choose from: the iterations report it
   const Pose& X1 = d.X_W_O1;  // the surface

@@ -5,6 +5,7 @@
 
 #include "itasc/kinematics/inverse6.hpp"
 #include "itasc/task/feature_kind.hpp"
+#include "itasc/task/laser_closure.hpp"
 
 namespace itasc {
 
@@ -122,6 +123,11 @@ bool closedPhysically(const VirtualKinematicChain& f, LoopStatus s, const Vector
 
 std::uint8_t closedFormAngleCoordinates(const VirtualKinematicChain& f) {
   return f.kind->hasClosedForm() ? f.kind->angleCoordinates(f) : 0;
+}
+
+double laserDistanceAt(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu, LoopData& d) {
+  objectPoses(task, feature, robot, chiu, d);
+  return laserDistance(task.features[static_cast<std::size_t>(feature)], d);
 }
 
 LoopStatus makeConsistent(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu,

@@ -18,6 +18,7 @@
 #include "itasc/estimation/unscented_kalman_filter.hpp"
 #include "itasc/io/task_file.hpp"
 #include "itasc/runtime/controller.hpp"
+#include "itasc/task/loop_closure.hpp"
 #include "test_util.hpp"
 
 namespace itasc::test {
@@ -464,6 +465,39 @@ TEST(ParticleFilter, ControllerStepOfFig3AllocatesNothing) {
 TEST(HandOverEstimator, ControllerStepAcrossTheHandOverAllocatesNothing) {
   expectStepsAllocateNothing("fig3_plane_barrel_particle_ekf.yaml", "particle+ekf", 0.1);
   expectStepsAllocateNothing("fig3_plane_barrel_multi_hypothesis.yaml", "multi_hypothesis+ekf", 0.1);
+}
+
+// The particles' readings come from the ray cast alone (laserDistanceAt): equal, at seeded
+// random chi_u over 3x fig3's prior, to the distance coordinate of the full closed-form
+// closure from the mean's chi_f, and NaN exactly where that closure has no physical solution.
+TEST(ParticleFilter, RayCastDistanceEqualsTheFullClosure) {
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_particle.yaml");
+  const Task& t = tf.task;
+  RobotData rd(t.robot);
+  forwardKinematics(t.robot, t.q0, rd);
+  std::mt19937 rng(21);
+  std::normal_distribution<double> g(0, 1);
+  const std::vector<int> est = t.estimatedIndices();
+  int compared = 0, missed = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::VectorXd chiu = t.uncertaintyValues();
+    for (int i : est) chiu[i] += 3 * t.uncertainty[static_cast<std::size_t>(i)].sigma * g(rng);
+    for (int f = 0; f < t.numFeatures(); ++f) {
+      LoopData full(t, f), fast(t, f);
+      const LoopStatus s = makeConsistent(t, f, rd, chiu, full);
+      const double z = laserDistanceAt(t, f, rd, chiu, fast);
+      if (closedPhysically(t.features[static_cast<std::size_t>(f)], s, full.chif)) {
+        ASSERT_TRUE(std::isfinite(z)) << k << " " << f;
+        EXPECT_NEAR(z, full.chif[5], 1e-12) << k << " " << f;
+        ++compared;
+      } else {
+        EXPECT_FALSE(std::isfinite(z)) << k << " " << f;
+        ++missed;
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000);
+  EXPECT_GT(missed, 10);
 }
 
 }  // namespace

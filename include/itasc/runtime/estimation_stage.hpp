@@ -16,7 +16,13 @@
 // loops: only the loops that a usable reading reads and that depend on a state the point
 // moves are closed, each from the chi_f of the mean; the cycle's loops, warm starts and status
 // are left as they were at the mean. The readings of a loop without a physical solution at the
-// point are NaN there (the filter shrinks its spread, or leaves those readings out).
+// point are NaN there (the filter shrinks its spread, or leaves those readings out). The same
+// scratch evaluation serves every estimator that evaluates away from its mean
+// (Estimator::evaluatesAwayFromMean: the UKF, the particle filter, the multi-hypothesis start;
+// re-read each cycle, so a hand-over to the EKF returns to the cycle's loops). Where only the
+// readings are asked for (MeasurementFunction::evaluate) and a laser loop's readings read its
+// distance alone, the point's distance comes from the ray cast alone (laserDistanceAt), and
+// otherwise the Euler angles no reading reads are left as at the mean (no atan2).
 // Configuration allocates; the cycle's methods are allocation-free and do not throw.
 
 #include <memory>
@@ -69,6 +75,7 @@ class EstimationStage final : private MeasurementFunction {
   bool evaluate(const Eigen::VectorXd& x, LinearizedMeasurements& out) override;
   std::vector<LoopData> sigma_loops_;    // UKF: the loops at a sigma point (scratch)
   std::vector<char> moved_;              // UKF: per loop, 0 as at the mean, 1 closed at the point, 2 no solution there
+  std::vector<char> distance_only_;      // per loop: a laser loop whose readings read its distance only (ray cast)
   Eigen::VectorXd x_mean_, h_row_;       // UKF: the mean of this cycle; one row of H
   std::unique_ptr<StartupBatch> batch_;
   LinearizedMeasurements meas_;

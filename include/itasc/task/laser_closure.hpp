@@ -63,6 +63,14 @@ namespace itasc {
 /// cylinder.
 std::uint8_t laserAngleCoordinates(const VirtualKinematicChain& f);
 
+/// The distance coordinate z = chi_f[5] alone, from d.X_W_O1 and d.X_W_O2 (objectPoses at the
+/// current (q, chi_u)): the ray-surface intersection of closeLaserLoop, without the spot, the
+/// Euler angles, the frames or the residual check. NaN where closeLaserLoop's intersection
+/// fails (the beam misses the surface's front face ahead of the laser, or leaves the plane).
+/// For an estimator's evaluations at many points that read the distance only (the particle
+/// filter's particles). No allocation, no exception.
+double laserDistance(const VirtualKinematicChain& f, const LoopData& d);
+
 /// The z row of J_vkc^-1 alone, -[n; z (d x n)] / (n.d) (see laserJacobians): what the distance
 /// reading's H needs. False where |n.d| <= 1e-12 (the beam grazes the surface).
 [[nodiscard]] bool laserDistanceRow(const VirtualKinematicChain& f, const LoopData& d, Vector6& row);

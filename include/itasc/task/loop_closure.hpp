@@ -110,6 +110,13 @@ void vkcJacobian(const Task& task, int feature, LoopData& d);
 [[nodiscard]] LoopStatus makeConsistent(const Task& task, int feature, const RobotData& robot,
                                         const Eigen::VectorXd& chiu, LoopData& d, int max_iterations = 0);
 
+/// A laser feature's distance reading chi_f[5] at (q, chi_u) by the ray-surface intersection
+/// alone (laserDistance, laser_closure.hpp), the poses of o1 and o2 written into d (chi_f is
+/// not). NaN where the beam has no physical intersection. Precondition: forwardKinematics at q,
+/// a laser feature (laser_on_plane or laser_on_cylinder).
+double laserDistanceAt(const Task& task, int feature, const RobotData& robot, const Eigen::VectorXd& chiu, LoopData& d);
+
+
 /// The consistency step by Newton iterations on the position loop, warm started from d.chif.
 /// While the correction shrinks fast it reuses the last J_vkc^-1 as the chord (the warm start
 /// is within O(|dq|^2) of the solution, so one or two chord steps reach 1e-12 without a new
