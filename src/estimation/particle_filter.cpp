@@ -12,6 +12,11 @@ namespace itasc {
 
 namespace {
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+// The moves' prior N(m0, w^2 P0): exact (w = 1) at the first update from a drawn Gaussian;
+// afterwards the cloud's Gaussian only approximates the last posterior, which on a curved
+// posterior (a sheet, an arc) it cuts short at the ends, a little more every cycle: widened by
+// w = 2 there, so that the likelihood, not the Gaussian, shapes the cloud.
+constexpr double kMovePriorWidening = 2.0;
 }
 
 ParticleFilter::ParticleFilter(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance,
@@ -54,10 +59,15 @@ ParticleFilter::ParticleFilter(const Eigen::VectorXd& mean, const Eigen::MatrixX
   w_.setZero(N);
   logw_.setZero(N);
   ll_.setZero(N);
+  llnew_.setZero(N);
   mean_.setZero(n);
+  m0_.setZero(n);
+  r_.setZero(n);
+  L0_.setZero(n, n);
   zhat0_.setZero(m);
   tmp_.setZero(n);
   e_.setZero(n);
+  xo_.setZero(n);
   use_.setZero(m);
   idx_.setZero(N);
   reset(mean, covariance);
@@ -91,6 +101,7 @@ bool ParticleFilter::draw(const Eigen::VectorXd& mean, const Eigen::MatrixXd& co
   logw_.setZero();
   w_.setConstant(1.0 / static_cast<double>(N));
   ess_ = static_cast<double>(N);
+  from_prior_ = true;
   computeMoments();
   return true;
 }
@@ -212,36 +223,89 @@ double ParticleFilter::conditionalEss(double phi, double lmax) const {
   return s2 > 0 ? static_cast<double>(N) * s1 * s1 / s2 : 0.0;
 }
 
-void ParticleFilter::resampleAndMove() {
+double ParticleFilter::logPrior0(const Eigen::VectorXd& x) {
+  const Eigen::Index n = x.size();
+  double q = 0.0;
+  for (Eigen::Index r = 0; r < n; ++r) {  // r_ = L0^-1 (x - m0)
+    double v = x[r] - m0_[r];
+    for (Eigen::Index c = 0; c < r; ++c) v -= L0_(r, c) * r_[c];
+    r_[r] = v / L0_(r, r);
+    q += r_[r] * r_[r];
+  }
+  return -0.5 * q;
+}
+
+double ParticleFilter::logLikelihood(MeasurementFunction& h, LinearizedMeasurements& m, const Eigen::VectorXd& x) {
+  if (!h.evaluate(x, m)) return kNegInf;
+  double l = 0.0;
+  for (Eigen::Index j = 0; j < m.z.size(); ++j) {
+    if (use_[j] != 1) continue;
+    const double zh = m.zhat[j];
+    if (!std::isfinite(zh)) return kNegInf;  // the loop does not close there: likelihood 0
+    const double d = (m.z[j] - zh) / m.sigma[j];
+    l -= 0.5 * d * d;
+  }
+  return l;
+}
+
+void ParticleFilter::resampleAndMove(MeasurementFunction& h, LinearizedMeasurements& m, double phi) {
   const Eigen::Index n = X_.rows(), N = X_.cols();
-  weightedMoments();  // mean_, V_ of the weighted cloud: the kernel keeps them
+  weightedMoments();  // mean_, V_ of the weighted cloud: the kernel's centre and covariance
   L_ = V_;
   if (!choleskyInPlace(L_)) {  // a degenerate cloud: the diagonal only
     L_.setZero();
     for (Eigen::Index r = 0; r < n; ++r) L_(r, r) = std::sqrt(std::max(V_(r, r), opt_.min_variance));
   }
-  // Systematic resampling.
+  // Systematic resampling (each particle keeps its log-likelihood).
   const double step = 1.0 / static_cast<double>(N);
   double t = rng_.uniform() * step, c = w_[0];
   Eigen::Index j = 0;
   for (Eigen::Index k = 0; k < N; ++k, t += step) {
     while (t > c && j < N - 1) c += w_[++j];
-    idx_[k] = static_cast<int>(j);
-  }
-  // Liu-West: x <- a x + (1 - a) xbar + h L e.
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const Eigen::Index src = idx_[k];
-    for (Eigen::Index r = 0; r < n; ++r) e_[r] = rng_.normal();
-    for (Eigen::Index r = 0; r < n; ++r) {
-      double s = 0.0;
-      for (Eigen::Index cc = 0; cc <= r; ++cc) s += L_(r, cc) * e_[cc];
-      Xnew_(r, k) = a_ * X_(r, src) + (1 - a_) * mean_[r] + hk_ * s;
-    }
+    Xnew_.col(k) = X_.col(j);
+    llnew_[k] = ll_[j];
   }
   X_.swap(Xnew_);
+  ll_.swap(llnew_);
   logw_.setZero();
   w_.setConstant(step);
   ess_ = static_cast<double>(N);
+  // Move: proposal x' = a x + (1 - a) xbar + h L e (Liu-West), accepted with the
+  // Metropolis-Hastings ratio of the target N(m0, P0) p(z | x)^phi and of the proposal.
+  const double inv_h2 = 1.0 / (hk_ * hk_);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    for (Eigen::Index r = 0; r < n; ++r) e_[r] = rng_.normal();
+    double log_fwd = 0.0;  // log q(x' | x) = -|e|^2 / 2
+    for (Eigen::Index r = 0; r < n; ++r) {
+      log_fwd -= 0.5 * e_[r] * e_[r];
+      double s = 0.0;
+      for (Eigen::Index cc = 0; cc <= r; ++cc) s += L_(r, cc) * e_[cc];
+      tmp_[r] = a_ * X_(r, k) + (1 - a_) * mean_[r] + hk_ * s;
+    }
+    if (!(phi > 0)) {  // no target this cycle: the Liu-West kernel alone
+      X_.col(k) = tmp_;
+      continue;
+    }
+    // log q(x | x') = -|L^-1 (x - a x' - (1 - a) xbar)|^2 / (2 h^2)
+    double log_bwd = 0.0;
+    for (Eigen::Index r = 0; r < n; ++r) {
+      double v = X_(r, k) - a_ * tmp_[r] - (1 - a_) * mean_[r];
+      for (Eigen::Index cc = 0; cc < r; ++cc) v -= L_(r, cc) * e_[cc];
+      e_[r] = v / L_(r, r);  // e_ reused for L^-1 (...)
+      log_bwd -= 0.5 * e_[r] * e_[r] * inv_h2;
+    }
+    const double lp_new = logPrior0(tmp_);
+    xo_ = X_.col(k);
+    const double lp_old = logPrior0(xo_);
+    const double ll_new = logLikelihood(h, m, tmp_);
+    if (!(ll_new > kNegInf)) continue;
+    const double log_alpha = lp_new - lp_old + phi * (ll_new - ll_[k]) + log_bwd - log_fwd;
+    if (std::log(rng_.uniform()) < log_alpha) {
+      X_.col(k) = tmp_;
+      ll_[k] = ll_new;
+      ++moves_accepted_;
+    }
+  }
 }
 
 EstimatorReport ParticleFilter::correct(MeasurementFunction& h, LinearizedMeasurements& m) {
@@ -265,6 +329,15 @@ EstimatorReport ParticleFilter::correct(MeasurementFunction& h, LinearizedMeasur
   if (candidates == 0) return rep;
   zhat0_.head(mz) = m.zhat;
   H0_.topRows(mz) = m.H;
+  // The cloud before this cycle's readings, as a Gaussian: the moves' prior.
+  m0_ = mean_;
+  L0_ = P_;
+  if (!choleskyInPlace(L0_)) {
+    L0_.setZero();
+    for (Eigen::Index r = 0; r < L0_.rows(); ++r) L0_(r, r) = std::sqrt(std::max(P_(r, r), opt_.min_variance));
+  }
+  if (!from_prior_) L0_ *= kMovePriorWidening;  // the cloud's Gaussian only approximates the last posterior
+  moves_accepted_ = 0;
 
   // Stage 0: every particle's predictions, then the gate against the cloud's predictive
   // distribution.
@@ -327,8 +400,8 @@ EstimatorReport ParticleFilter::correct(MeasurementFunction& h, LinearizedMeasur
         ll_[i] = l;
         alive += l > kNegInf;
       }
-    } else {
-      alive = evaluateParticles(h, m, false);
+    } else {  // ll_ of the moved particles (resampleAndMove)
+      for (Eigen::Index i = 0; i < N; ++i) alive += ll_[i] > kNegInf;
     }
     if (alive == 0) {  // no particle with likelihood above 0
       rejected = stage == 0;
@@ -352,7 +425,7 @@ EstimatorReport ParticleFilter::correct(MeasurementFunction& h, LinearizedMeasur
     rep.tempering += phi;
     if (remaining <= 1e-12) break;
     if (stage + 1 < opt_.tempering_stages) {
-      resampleAndMove();
+      resampleAndMove(h, m, rep.tempering);
       ++rep.resampled;
     }
   }
@@ -364,7 +437,7 @@ EstimatorReport ParticleFilter::correct(MeasurementFunction& h, LinearizedMeasur
     rep.tempering = 0.0;
   }
   if (ess_ < opt_.resample_ess * static_cast<double>(N)) {
-    resampleAndMove();
+    resampleAndMove(h, m, rep.tempering);
     ++rep.resampled;
   }
   if (kappa_max > 1.0) {  // lock-out: spread the cloud about its mean
@@ -373,6 +446,7 @@ EstimatorReport ParticleFilter::correct(MeasurementFunction& h, LinearizedMeasur
     for (Eigen::Index i = 0; i < N; ++i)
       for (Eigen::Index r = 0; r < X_.rows(); ++r) X_(r, i) = mean_[r] + f * (X_(r, i) - mean_[r]);
   }
+  if (rep.used > 0) from_prior_ = false;
   computeMoments();
   rep.ess = ess_;
   m.zhat = zhat0_.head(mz);  // m holds the linearisation at the prior mean

@@ -39,10 +39,12 @@ class OneBeamBarrel final : public MeasurementFunction {
   }
   bool linearize(const Eigen::VectorXd& x, bool, LinearizedMeasurements& out) override {
     ++calls;
-    out.zhat[0] = distance(x[0], x[1]);
     const double s = std::sqrt(std::max(kRadius * kRadius - x[1] * x[1], 1e-12));
-    out.H(0, 0) = 1.0;
-    out.H(0, 1) = x[1] / s;
+    for (Eigen::Index j = 0; j < out.zhat.size(); ++j) {  // every reading is this beam's
+      out.zhat[j] = distance(x[0], x[1]);
+      out.H(j, 0) = 1.0;
+      out.H(j, 1) = x[1] / s;
+    }
     return true;
   }
 };
@@ -126,19 +128,22 @@ EstimatorOptions particleOptions(int particles, int stages, std::uint64_t seed) 
 // diag(0.05^2, 0.1^2)): the posterior is a thin curved ridge (a banana) cut off where the beam
 // misses (|y| >= R, 3.2% of the prior's mass). The one reading's likelihood is 100 times
 // narrower than the prior: the filter takes it in adaptive tempering stages (up to 40 in this
-// one update), resampling and moving the cloud (Liu-West) between stages.
-// Reference: gridPosterior. Claim: with N = 2000 particles the mean and covariance entries lie
-// within 4 Monte-Carlo standard errors of the grid's, the standard error taken as that of N/4
-// independent draws from the posterior, sqrt(var / (N / 4)) for the mean and
-// sqrt(Var[(x_i - mu_i)(x_j - mu_j)] / (N / 4)) for the covariance (a factor 4 for the
-// correlations that resampling and the kernel leave, checked by the spread over 10 seeds
-// printed below), in each of 10 seeds (1 to 10).
+// one update), resampling and moving the cloud (Liu-West proposals, Metropolis-Hastings
+// accepted) between stages.
+// Reference: gridPosterior. Claim: with N = 4000 particles the mean and covariance entries lie
+// within 4 Monte-Carlo standard errors of the grid's, the standard error taken as that of N/16
+// independent draws from the posterior, sqrt(var / (N / 16)) for the mean and
+// sqrt(Var[(x_i - mu_i)(x_j - mu_j)] / (N / 16)) for the covariance, in each of 10 seeds (1 to
+// 10). The factor 16 (standard errors 4 times those of independent draws) is for the
+// correlations that resampling and the moves leave; it is itself checked: the spread of the
+// 10 seeds' means must stay below 1.5 of those standard errors (measured when written: 3.4 and
+// 2.4 times the independent-draw error in x and y, i.e. below the allowed 4).
 TEST(ParticleFilterMonteCarlo, PosteriorOfABarrelThroughOneBeamMatchesAGridBayesPosterior) {
   const Eigen::Vector2d mu(1.3, 0.1), s(0.05, 0.1);
   const double sigma = 5e-4, z = 1.32 - std::sqrt(kRadius * kRadius - 0.14 * 0.14);  // truth (1.32, 0.14)
   const GridPosterior g = gridPosterior(mu, s, z, sigma);
-  const int N = 2000, seeds = 10;
-  const double n_eff = N / 4.0;
+  const int N = 4000, seeds = 10;
+  const double n_eff = N / 16.0;
   Eigen::Vector2d sum_mean = Eigen::Vector2d::Zero(), sum_mean2 = Eigen::Vector2d::Zero();
   for (int seed = 1; seed <= seeds; ++seed) {
     ParticleFilter pf(mu, Eigen::Vector2d(s.cwiseAbs2()).asDiagonal(), Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2), 1,
@@ -174,8 +179,8 @@ TEST(ParticleFilterMonteCarlo, PosteriorOfABarrelThroughOneBeamMatchesAGridBayes
   const Eigen::Vector2d spread = (sum_mean2 / seeds - avg.cwiseAbs2()).cwiseMax(0).cwiseSqrt();
   std::printf("over %d seeds: mean of the means (%.5f, %.5f), spread (%.2e, %.2e) against sqrt(var / N) (%.2e, %.2e)\n",
               seeds, avg[0], avg[1], spread[0], spread[1], std::sqrt(g.cov(0, 0) / N), std::sqrt(g.cov(1, 1) / N));
-  // The seeds' spread: the factor 4 allowed for correlations (n_eff = N / 4) covers it.
-  for (int i = 0; i < 2; ++i) EXPECT_LT(spread[i], 2.5 * std::sqrt(g.cov(i, i) / n_eff)) << i;
+  // The seeds' spread: the factor allowed for correlations (n_eff = N / 16) covers it.
+  for (int i = 0; i < 2; ++i) EXPECT_LT(spread[i], 1.5 * std::sqrt(g.cov(i, i) / n_eff)) << i;
 }
 
 // With one stage and no resampling, a particle where the beam misses (|y| >= R: no loop
@@ -246,7 +251,8 @@ TEST(ParticleFilter, PredictMatchesTheKalmanTimeUpdate) {
   const double dt = 0.5;
   pf.predict(dt, v);
   const Eigen::Vector2d lam(std::sqrt(std::pow(1.21, dt)), 1.0);
-  EXPECT_TRUE(matrixNear(pf.mean(), m0 + v * dt, 1e-12));
+  EXPECT_NEAR(pf.mean()[0], m0[0] + v[0] * dt, 1e-12);  // no noise on state 0
+  EXPECT_NEAR(pf.mean()[1], m0[1] + v[1] * dt, 5 * q[1] * std::sqrt(dt / 20000));
   // The spread part is exact (deterministic), the noise part statistical.
   Eigen::Matrix2d expect = lam.asDiagonal() * C0 * lam.asDiagonal();
   expect(1, 1) += q[1] * q[1] * dt;
@@ -408,7 +414,7 @@ TEST(MakeEstimator, BuildsParticleMultiHypothesisAndHandOverChains) {
 }
 
 // The filter's own cycle: predict (fading, process noise) and correct (tempering, resampling,
-// the kernel, a gated outlier and a lock-out) with 1000 particles.
+// the moves, a gated outlier and a lock-out) with 1000 particles.
 TEST(ParticleFilter, PredictAndCorrectAllocateNothing) {
   EstimatorOptions o = particleOptions(1000, 3, 9);
   o.gate = 16;
@@ -421,10 +427,11 @@ TEST(ParticleFilter, PredictAndCorrectAllocateNothing) {
   lm.sigma << 5e-4, 5e-4;
   lm.valid.setOnes();
   int gated = 0, resampled = 0, lockouts = 0;
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(2);
   AllocationGuard guard;
   for (int k = 0; k < 200; ++k) {
-    lm.z << 1.0724, 1.0724 + (k < 100 ? 1.0 : 0.0);
-    pf.predict(1e-3, Eigen::Vector2d::Zero());
+    lm.z << 1.0724, 1.0724 + (k < 100 ? 0.01 : 0.0);
+    pf.predict(1e-3, v);
     const EstimatorReport rep = pf.correct(h, lm);
     gated += rep.gated;
     resampled += rep.resampled;

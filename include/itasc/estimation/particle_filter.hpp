@@ -31,10 +31,19 @@
 //
 // Resampling: systematic (one uniform draw, Kitagawa 1996), when the ESS 1 / sum w_i^2 falls
 // below resample_ess N, and between tempering stages. Static parameters: after each resampling
-// the Liu-West kernel (Liu and West 2001) with discount delta: a = (3 delta - 1) / (2 delta),
-// h^2 = 1 - a^2, x_i <- a x_i + (1 - a) xbar + h L e_i, e_i ~ N(0, I), with xbar, V = L L^T the
-// weighted mean and covariance before resampling: the cloud keeps its mean and covariance
-// (in expectation) and does not collapse to a few values.
+// one move per particle, the Liu-West kernel (Liu and West 2001) as a Metropolis-Hastings
+// proposal (resample-move, Gilks and Berzuini 2001): with discount delta,
+// a = (3 delta - 1) / (2 delta), h^2 = 1 - a^2 and xbar, V = L L^T the weighted mean and
+// covariance before resampling, x' = a x + (1 - a) xbar + h L e, e ~ N(0, I), accepted with
+// probability min(1, pi(x') q(x | x') / (pi(x) q(x' | x))), pi(x) = N(x; m0, P0) p(z | x)^phi,
+// where (m0, P0) are the cloud's mean and covariance at the start of this cycle's update and phi
+// the exponent taken so far in it (N more evaluations of h). The cloud does not collapse to a
+// few values, and the move leaves the tempered posterior invariant where the cloud before the
+// cycle is Gaussian (exact at the first update from the Gaussian prior; an approximation later).
+// The plain Liu-West kernel (shrinkage towards the mean, no acceptance step) was tried first:
+// on a thin curved posterior (a barrel through one beam) it pulls the particles off the ridge
+// towards the mean and shrinks the posterior's standard deviations to 40% (tested against a
+// grid posterior).
 //
 // Gate: each reading alone against the cloud's predictive distribution (mean and variance of
 // h_j(x_i) over the weighted particles, plus sigma_j^2), nu^2 / S > gate rejects it, with the
@@ -88,12 +97,18 @@ class ParticleFilter final : public Estimator {
   const Eigen::VectorXd& weights() const { return w_; }
   /// Effective sample size 1 / sum w_i^2 now.
   double ess() const { return ess_; }
+  /// Moves accepted in the last correct() (Metropolis-Hastings, after each resampling).
+  long movesAccepted() const { return moves_accepted_; }
 
  private:
   bool draw(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance);
   void computeMoments();           ///< mean_, P_ (clamped) from X_, w_
   void weightedMoments();          ///< mean_, V_ (unclamped) from X_, w_
-  void resampleAndMove();          ///< systematic resampling, then the Liu-West kernel
+  /// Systematic resampling, then one Metropolis-Hastings move per particle with the Liu-West
+  /// kernel as proposal, targeting N(m0, P0) p(z | x)^phi (phi: the exponent taken this cycle).
+  void resampleAndMove(MeasurementFunction& h, LinearizedMeasurements& m, double phi);
+  double logPrior0(const Eigen::VectorXd& x);  ///< log N(x; m0, P0) up to a constant
+  double logLikelihood(MeasurementFunction& h, LinearizedMeasurements& m, const Eigen::VectorXd& x);
   /// Log-likelihood of each particle over the readings in use_ into ll_ (-inf: no value);
   /// with `store`, the predictions into Y_. Returns the number of particles with a value.
   int evaluateParticles(MeasurementFunction& h, LinearizedMeasurements& m, bool store);
@@ -103,11 +118,15 @@ class ParticleFilter final : public Estimator {
   EstimatorOptions opt_;
   RandomStream rng_;
   Eigen::MatrixXd X_, Xnew_, Y_, P_, V_, L_, H0_, unseen_;
-  Eigen::VectorXd w_, logw_, ll_, mean_, fading_, q_, lambda_, zhat0_, tmp_, e_;
+  Eigen::VectorXd w_, logw_, ll_, llnew_, mean_, m0_, fading_, q_, lambda_, zhat0_, tmp_, e_, r_;
+  Eigen::VectorXd xo_;
+  long moves_accepted_ = 0;
+  Eigen::MatrixXd L0_;  // Cholesky factor of the cloud's covariance at the start of correct()
   Eigen::VectorXi use_, idx_;
   std::vector<int> consecutive_gated_;
   double ess_ = 0.0, last_dt_ = -1.0, a_ = 1.0, hk_ = 0.0;
   bool fades_ = false;
+  bool from_prior_ = true;  // no update since the particles were drawn from a Gaussian
 };
 
 }  // namespace itasc
