@@ -64,6 +64,20 @@ add_test(NAME example.fig3_plane_barrel.check_type
 set_tests_properties(example.fig3_plane_barrel.check_type PROPERTIES LABELS example
                      PASS_REGULAR_EXPRESSION "estimator: type ekf \\(extended Kalman filter\\)")
 
+# fig3 with the particle filter, and with the hand-overs of issue 12 (docs/estimation.md): the
+# runs complete without a failed cycle, the hand-over happens at 1 s. (No estimate checks: the
+# particle filter alone over 16 s does not meet them, see docs/estimation.md.)
+itasc_example(fig3_plane_barrel_particle)
+check(fig3_plane_barrel_particle summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
+itasc_example(fig3_plane_barrel_particle_ekf)
+check(fig3_plane_barrel_particle_ekf summary ${CHECKS}/check_summary.py . status_counts.failed==0 hand_over_time==1)
+itasc_example(fig3_plane_barrel_multi_hypothesis)
+check(fig3_plane_barrel_multi_hypothesis summary ${CHECKS}/check_summary.py . status_counts.failed==0 hand_over_time==1)
+add_test(NAME example.fig3_plane_barrel_particle.check_type
+         COMMAND itasc_cli check ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel_particle_ekf.yaml)
+set_tests_properties(example.fig3_plane_barrel_particle.check_type PROPERTIES LABELS example
+                     PASS_REGULAR_EXPRESSION "estimator: hand-over after 1 s to type ekf")
+
 itasc_example(fig3_plane_barrel_no_fading)
 check(fig3_plane_barrel_no_fading estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 1e-3 --angle-tol-deg 0.1 ${PLANE_ANGLES})
 check(fig3_plane_barrel_no_fading spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})

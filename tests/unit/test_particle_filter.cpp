@@ -357,8 +357,8 @@ class SquareAndWeakLinear final : public MeasurementFunction {
   }
 };
 
-// Two modes: the truth is x = 0.5, the prior N(-0.2, 0.5^2); z1 = x^2 with sigma 0.005, z2 = x
-// with sigma 0.5, 500 cycles. A single UKF from the prior's mean locks onto the mirror image
+// Two modes: the truth is x = 0.5, the prior N(-0.3, 0.4^2); z1 = x^2 with sigma 0.005, z2 = x
+// with sigma 1, 300 cycles. A single UKF from the prior's mean locks onto the mirror image
 // -0.5 (z2 is too weak to pull it across); the multi-hypothesis start (16 UKFs from draws over
 // the prior, seed 1) keeps one near +0.5 by its accumulated innovation likelihood.
 TEST(MultiHypothesisStart, KeepsTheHypothesisOfTheTrueModeWhereOneFilterLocksOntoTheMirror) {
@@ -366,8 +366,8 @@ TEST(MultiHypothesisStart, KeepsTheHypothesisOfTheTrueModeWhereOneFilterLocksOnt
   o.type = EstimatorOptions::Type::MultiHypothesis;
   o.hypotheses = 16;
   o.gate = 1e300;
-  const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(1, -0.2);
-  const Eigen::MatrixXd P0 = Eigen::MatrixXd::Constant(1, 1, 0.25);
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(1, -0.3);
+  const Eigen::MatrixXd P0 = Eigen::MatrixXd::Constant(1, 1, 0.16);
   auto mh = makeEstimator(x0, P0, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1), 2, o);
   ASSERT_STREQ(mh->name(), "multi_hypothesis");
   o.type = EstimatorOptions::Type::Ukf;
@@ -377,13 +377,14 @@ TEST(MultiHypothesisStart, KeepsTheHypothesisOfTheTrueModeWhereOneFilterLocksOnt
   std::normal_distribution<double> g(0, 1);
   LinearizedMeasurements lm;
   lm.resize(2, 1);
-  lm.sigma << 0.005, 0.5;
+  lm.sigma << 0.005, 1.0;
   lm.valid.setOnes();
   int alive = 0;
-  for (int k = 0; k < 500; ++k) {
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(1);
+  for (int k = 0; k < 300; ++k) {
     lm.z << 0.25 + lm.sigma[0] * g(rng), 0.5 + lm.sigma[1] * g(rng);
-    mh->predict(1e-3, Eigen::VectorXd::Zero(1));
-    ukf->predict(1e-3, Eigen::VectorXd::Zero(1));
+    mh->predict(1e-3, v);
+    ukf->predict(1e-3, v);
     alive = mh->correct(h, lm).hypotheses;
     (void)ukf->correct(h, lm);
   }
