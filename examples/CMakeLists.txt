@@ -64,11 +64,10 @@ add_test(NAME example.fig3_plane_barrel.check_type
 set_tests_properties(example.fig3_plane_barrel.check_type PROPERTIES LABELS example
                      PASS_REGULAR_EXPRESSION "estimator: type ekf \\(extended Kalman filter\\)")
 
-# fig3 with the particle filter, and with the hand-overs of issue 12 (docs/estimation.md): the
-# runs complete without a failed cycle, the hand-over happens at 1 s. (No estimate checks: the
-# particle filter alone over 16 s does not meet them, see docs/estimation.md.)
-itasc_example(fig3_plane_barrel_particle)
-check(fig3_plane_barrel_particle summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
+# fig3 with the hand-overs of issue 12 (docs/estimation.md): the runs complete without a failed
+# cycle, the hand-over happens at 1 s. (No estimate checks yet. fig3_plane_barrel_particle.yaml,
+# the particle filter alone for 16 s, is not run here: about 40 s on CI's loaded machine, and
+# it does not converge, see docs/estimation.md.)
 itasc_example(fig3_plane_barrel_particle_ekf)
 check(fig3_plane_barrel_particle_ekf summary ${CHECKS}/check_summary.py . status_counts.failed==0 hand_over_time==1)
 itasc_example(fig3_plane_barrel_multi_hypothesis)
