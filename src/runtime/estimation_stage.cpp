@@ -39,9 +39,11 @@ EstimationStage::EstimationStage(const Task& task, LoopSet& loops)
     for (int f = 0; f < task_.numFeatures(); ++f) {
       sigma_loops_.emplace_back(task_, f);
       sigma_loops_.back().h_rows = loops_.loop(f).h_rows;  // the rows the readings read
-      // Readings of the laser distance alone: a point's readings by the ray cast alone.
+      // Readings of the laser distance alone: a particle's readings by the ray cast alone (the
+      // particle filter only: the UKF's sigma points keep the full closure, and its results).
       const FeatureKind* kind = task_.features[static_cast<std::size_t>(f)].kind;
-      distance_only_.push_back(sigma_loops_.back().closed_form &&
+      distance_only_.push_back(task_.estimator.type == EstimatorOptions::Type::Particle &&
+                               sigma_loops_.back().closed_form &&
                                (kind == &laserOnPlaneKind() || kind == &laserOnCylinderKind()) &&
                                model_.readCoordinates(f) == (1u << 5));
     }
@@ -114,9 +116,6 @@ bool EstimationStage::evaluateSigmaPoint(const Eigen::VectorXd& x, bool with_h, 
     }
     S.Jinv = L.Jinv;
     S.jinv_valid = L.jinv_valid;
-    // Readings only (no H): the Euler angles of chi_f that no reading reads are left as at the
-    // mean, only their cosines and sines new (no atan2; laser_closure.hpp).
-    S.closed_form_angles = with_h || (model_.readCoordinates(f) & laserAngleCoordinates(task_.features[fi])) != 0;
     const LoopStatus s = with_h ? model_.close(f, *robot_, *chiu_, S) : makeConsistent(task_, f, *robot_, *chiu_, S);
     if (isFailure(s) || !closedPhysically(task_.features[fi], s, S.chif)) moved_[fi] = 2;  // no model here
   }

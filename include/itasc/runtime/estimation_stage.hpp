@@ -19,10 +19,10 @@
 // point are NaN there (the filter shrinks its spread, or leaves those readings out). The same
 // scratch evaluation serves every estimator that evaluates away from its mean
 // (Estimator::evaluatesAwayFromMean: the UKF, the particle filter, the multi-hypothesis start;
-// re-read each cycle, so a hand-over to the EKF returns to the cycle's loops). Where only the
-// readings are asked for (MeasurementFunction::evaluate) and a laser loop's readings read its
-// distance alone, the point's distance comes from the ray cast alone (laserDistanceAt), and
-// otherwise the Euler angles no reading reads are left as at the mean (no atan2).
+// re-read each cycle, so a hand-over to the EKF returns to the cycle's loops). For the particle
+// filter, where only the readings are asked for (MeasurementFunction::evaluate) and a laser
+// loop's readings read its distance alone, a particle's distance comes from the ray cast alone
+// (laserDistanceAt); the UKF's sigma points keep the full closure.
 // Configuration allocates; the cycle's methods are allocation-free and do not throw.
 
 #include <memory>
