@@ -6,6 +6,8 @@
 
 #include "itasc/error.hpp"
 #include "itasc/estimation/make_estimator.hpp"
+#include "itasc/task/feature_kind.hpp"
+#include "itasc/task/laser_closure.hpp"
 
 namespace itasc {
 
@@ -38,11 +40,18 @@ EstimationStage::EstimationStage(const Task& task, LoopSet& loops)
   } catch (const std::invalid_argument& e) {
     throw ConfigError("task '" + task_.name + "': estimator: " + e.what());
   }
-  sigma_points_ = task_.estimator.type == EstimatorOptions::Type::Ukf;
-  if (sigma_points_) {
+  sigma_points_ = estimator_->evaluatesAwayFromMean();
+  if (estimator_->mayEvaluateAwayFromMean()) {
     for (int f = 0; f < task_.numFeatures(); ++f) {
       sigma_loops_.emplace_back(task_, f);
       sigma_loops_.back().h_rows = loops_.loop(f).h_rows;  // the rows the readings read
+      // Readings of the laser distance alone: a particle's readings by the ray cast alone (the
+      // particle filter only: the UKF's sigma points keep the full closure, and its results).
+      const FeatureKind* kind = task_.features[static_cast<std::size_t>(f)].kind;
+      distance_only_.push_back(task_.estimator.type == EstimatorOptions::Type::Particle &&
+                               sigma_loops_.back().closed_form &&
+                               (kind == &laserOnPlaneKind() || kind == &laserOnCylinderKind()) &&
+                               model_.readCoordinates(f) == (1u << 5));
     }
     moved_.assign(sigma_loops_.size(), 0);
     x_mean_.setZero(ne);
@@ -106,6 +115,11 @@ bool EstimationStage::evaluateSigmaPoint(const Eigen::VectorXd& x, bool with_h, 
     const LoopData& L = loops_.loop(f);
     LoopData& S = sigma_loops_[fi];
     S.chif = L.chif;  // from the mean's solution (its branch), not from the last point's
+    if (!with_h && distance_only_[fi]) {  // the distance by the ray cast (laserDistanceAt)
+      S.chif[5] = laserDistanceAt(task_, f, *robot_, *chiu_, S);
+      if (!std::isfinite(S.chif[5])) moved_[fi] = 2;
+      continue;
+    }
     S.Jinv = L.Jinv;
     S.jinv_valid = L.jinv_valid;
     const LoopStatus s = with_h ? model_.close(f, *robot_, *chiu_, S) : makeConsistent(task_, f, *robot_, *chiu_, S);
@@ -147,6 +161,7 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
   chiu_ = &chiu;
   st_ = &st;
   fresh_ = true;
+  sigma_points_ = !sigma_loops_.empty() && estimator_->evaluatesAwayFromMean();  // changes at a hand-over
   st.estimator = estimator_->correct(*this, meas_);
   st.estimator.loop_failed = failed_before || isFailure(st.worst_loop);
   takeMean(chiu);
