@@ -10,7 +10,9 @@ class Log:
     of columns ``name_*`` (2-D, cycles x columns, in file order), e.g. ``log["t"]`` (s),
     ``log["q"]`` (rad or m, one column per joint), ``log["qdot"]``, ``log["y"]``, ``log["yd"]``,
     ``log["z"]`` (m), ``log["est"]``, ``log["sigma"]``, ``log["true"]`` (one column per uncertainty
-    coordinate, m or rad), ``log["nees"]``, ``log["health"]`` (0 ok, 1 degraded, 2 failed).
+    coordinate, m or rad), ``log["nees"]``, ``log["health"]`` (0 ok, 1 degraded, 2 failed), ``log["held"]`` (1: the robot
+    holds), ``log["health_<feature>"]`` (the feature's state: 0 ok, 1 degraded, 2 dropped,
+    3 re-acquiring, 4 held).
     ``log.names("q")`` gives the group's names after the prefix (the joint names). An empty field of
     log.csv (no value) is NaN. Whatever columns log.csv gains, they are here by their names.
 

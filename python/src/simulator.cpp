@@ -66,7 +66,15 @@ class LogReader {
       double v = std::numeric_limits<double>::quiet_NaN();
       if (c != p) {
         const auto r = std::from_chars(p, c, v);
-        if (r.ec != std::errc() || r.ptr != c)
+        // A feature's state (health_<feature>): its FeatureState index, as the value sink has it.
+        const std::string_view text(p, static_cast<std::size_t>(c - p));
+        bool state = false;
+        for (int s = 0; s < 5 && r.ec != std::errc(); ++s)
+          if (text == itasc::toString(static_cast<itasc::FeatureState>(s))) {
+            v = s;
+            state = true;
+          }
+        if (!state && (r.ec != std::errc() || r.ptr != c))
           throw std::runtime_error(path + ": row " + std::to_string(rows() + 1) + ": not a number: '" + std::string(p, c) + "'");
       }
       values_.push_back(v);

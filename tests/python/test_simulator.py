@@ -8,6 +8,14 @@ import pytest
 import itasc
 
 
+# A feature's state (health_<feature>) is a name in log.csv, its FeatureState index in the module.
+STATES = {"ok": 0, "degraded": 1, "dropped": 2, "re-acquiring": 3, "held": 4}
+
+
+def value(text):
+    return np.nan if text == "" else float(STATES.get(text, text))
+
+
 def read_csv(path):
     """log.csv parsed here, independently of the module's reader: {column: array}."""
     with open(path, newline="") as f:
@@ -15,7 +23,7 @@ def read_csv(path):
     header, body = rows[0], rows[1:]
     cols = {}
     for j, name in enumerate(header):
-        cols[name] = np.array([float(r[j]) if r[j] != "" else np.nan for r in body])
+        cols[name] = np.array([value(r[j]) for r in body])
     return header, cols
 
 

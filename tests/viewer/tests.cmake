@@ -40,6 +40,6 @@ add_test(NAME viewer.browser_no_truth COMMAND ${ITASC_NODE_EXECUTABLE} ${ITASC_V
          ${_vt}/fig3_no_truth ${_vt}/screenshots_no_truth --no-truth)
 set_tests_properties(viewer.node_unit viewer.size_fig3 PROPERTIES FIXTURES_REQUIRED viewer_fig3 LABELS viewer)
 set_tests_properties(viewer.browser_fig3 PROPERTIES FIXTURES_REQUIRED viewer_fig3 LABELS "viewer;browser"
-                     SKIP_RETURN_CODE 77 RESOURCE_LOCK browser)
+                     SKIP_RETURN_CODE 77 RESOURCE_LOCK browser RUN_SERIAL TRUE)
 set_tests_properties(viewer.browser_no_truth PROPERTIES FIXTURES_REQUIRED viewer_no_truth LABELS "viewer;browser"
-                     SKIP_RETURN_CODE 77 RESOURCE_LOCK browser)
+                     SKIP_RETURN_CODE 77 RESOURCE_LOCK browser RUN_SERIAL TRUE)
