@@ -141,7 +141,7 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
     st.solver = solver_.solve(rows_.A(), rows_.b(), rows_.active().data(), qdot_lower_, qdot_upper_, qdot);
   }
   safety_.shape(t, dt, transition, st.held, qdot_lower_, qdot_upper_, qdot, st);
-  safety_.apply(t, qdot, st);
+  safety_.apply(st);
   first_ = false;
   t_prev_ = t;
   return st;

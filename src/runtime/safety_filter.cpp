@@ -49,7 +49,6 @@ void SafetyFilter::shape(double t, double dt, bool transition, bool hold, const 
     }
   }
   qdot_last_ = qdot;
-  t_last_ = t;
 }
 
 void SafetyFilter::noteReadings(double t, const Eigen::VectorXi& valid) {
@@ -82,7 +81,7 @@ void SafetyFilter::bounds(double dt, const Eigen::VectorXd& q, Eigen::VectorXd& 
   }
 }
 
-void SafetyFilter::apply(double /*t*/, Eigen::VectorXd& /*qdot*/, CycleStatus& st) const {
+void SafetyFilter::apply(CycleStatus& st) const {
   st.joint_limited = st.solver.saturated > 0;
   if (st.solver.status == SolverStatus::Failed || st.held)
     st.health = CycleHealth::Failed;

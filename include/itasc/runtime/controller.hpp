@@ -93,7 +93,11 @@ class Controller {
   /// Moves the estimate of uncertainty coordinate u (an estimated one) by delta, its covariance
   /// kept: a wrong estimate forced between cycles (fault injection, SensorFault::EstimateOffset).
   /// No allocation; false if u is not estimated.
-  bool offsetEstimate(int u, double delta) { return estimation_.offset(u, delta, chiu_) && (loops_.jumped(), true); }
+  bool offsetEstimate(int u, double delta) {
+    if (!estimation_.offset(u, delta, chiu_)) return false;
+    loops_.jumped();  // a jump of chi_u: no warm start from the old one
+    return true;
+  }
   /// The linearisation of the measurements used by the last update: zhat, H and, when the
   /// second-order terms were due, the Hessians (for tests and diagnostics).
   const LinearizedMeasurements& linearization() const { return estimation_.linearization(); }

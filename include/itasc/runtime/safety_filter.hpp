@@ -54,8 +54,8 @@ class SafetyFilter {
              const Eigen::VectorXd& upper, Eigen::VectorXd& qdot, CycleStatus& st);
   /// A cycle without a command (invalid input): the next one starts from rest.
   void stopped() { qdot_last_.setZero(); ramping_ = false; }
-  /// Health on the command at time t.
-  void apply(double t, Eigen::VectorXd& qdot, CycleStatus& st) const;
+  /// The cycle's health from its status (solver, loops, holds, ramp, joint bounds).
+  void apply(CycleStatus& st) const;
 
  private:
   double acceleration(int i) const {
@@ -67,7 +67,7 @@ class SafetyFilter {
   Eigen::VectorXd last_reading_;  // time of the last usable reading, per measurement
   std::vector<std::uint8_t> timed_out_;
   Eigen::VectorXd qdot_last_, delta_, vmax_;  // the last command; the blend's offset; velocity limits
-  double ramp_from_ = 0.0, ramp_time_ = 0.0, t_last_ = 0.0;
+  double ramp_from_ = 0.0, ramp_time_ = 0.0;
   bool ramping_ = false;
 };
 
