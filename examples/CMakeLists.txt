@@ -117,7 +117,7 @@ itasc_example(laser_leaves_barrel)
 check(laser_leaves_barrel health ${CHECKS}/check_health.py . --never-held --expect-served a
       --feature b --path-coord alpha --constraint alphab --reacquire-within 0.5
       --nominal ${PROJECT_BINARY_DIR}/examples/laser_tracing_known --plane-constraints xa,ya --rms-within 0.10
-      --rms-abs 1e-6 --max-qdot-step 0.02)
+      --max-qdot-step 0.02)
 set_property(TEST example.laser_leaves_barrel.health APPEND PROPERTY FIXTURES_REQUIRED laser_tracing_known)
 check(laser_leaves_barrel log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
 itasc_example(fault_wrong_estimate)

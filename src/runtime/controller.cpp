@@ -140,7 +140,7 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
   } else {
     st.solver = solver_.solve(rows_.A(), rows_.b(), rows_.active().data(), qdot_lower_, qdot_upper_, qdot);
   }
-  safety_.shape(t, dt, transition, st.held, qdot_lower_, qdot_upper_, qdot, st);
+  safety_.shape(t, dt, transition, st.held, qdot_lower_, qdot_upper_, rows_.A(), health_.servedRows(), qdot, st);
   safety_.apply(st);
   first_ = false;
   t_prev_ = t;

@@ -56,6 +56,7 @@ FeatureHealth::FeatureHealth(const Task& task) : task_(task) {
   timeout_degrade_.assign(nf, 0);
   masked_.assign(nf, 0);
   recovering_.assign(nf, 0);
+  served_rows_.assign(static_cast<std::size_t>(task_.numConstraints()), 1);
   recovery_.assign(nf, RecoveryOutput{});
   jq_.setZero(6, task_.numJoints());
   ju_.setZero(6, task_.numUncertain());
@@ -177,6 +178,8 @@ bool FeatureHealth::applyToRows(const RobotData& robot, const LoopSet& loops, co
     }
     masked_[k] = out;
     recovering_[k] = rec;
+    for (int i : rows_of_[k]) served_rows_[static_cast<std::size_t>(i)] = !out;
+    if (rec) served_rows_[static_cast<std::size_t>(primary_row_[k])] = 0;
   }
   return changed;
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "itasc/solver/cholesky.hpp"
+
 namespace itasc {
 
 SafetyFilter::SafetyFilter(const Task& task, bool watch_readings)
@@ -13,6 +15,15 @@ SafetyFilter::SafetyFilter(const Task& task, bool watch_readings)
   const int n = task_.numJoints();
   qdot_last_.setZero(n);
   delta_.setZero(n);
+  const std::size_t m = static_cast<std::size_t>(task_.numConstraints());
+  served_last_.assign(m, 0);  // the first cycle is a switch from rest: nothing steady
+  steady_.assign(m, 0);
+  As_.setZero(static_cast<Eigen::Index>(m), n);
+  G_.setZero(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+  inv_sqrt_w_.setOnes(n);
+  if (task_.joint_weights.size() == n) inv_sqrt_w_ = task_.joint_weights.cwiseSqrt().cwiseInverse();
+  blend_.setZero(n);
+  r_.setZero(static_cast<Eigen::Index>(m));
   vmax_.resize(n);
   for (int i = 0; i < n; ++i)
     vmax_[i] = task_.robot.joints()[static_cast<std::size_t>(i)].limits.velocity * task_.solver.velocity_limit_factor;
@@ -28,8 +39,40 @@ const std::uint8_t* SafetyFilter::watch(double t, CycleStatus& st) {
   return timed_out_.data();
 }
 
+bool SafetyFilter::projectOffset(const Eigen::MatrixXd& A) {
+  // In the coordinates qdot = W^-1/2 v the weighted projector is the plain one: with
+  // A~ = A_s W^-1/2, delta_s = delta - W^-1/2 A~^T (A~ A~^T + eps I)^-1 A~ W^1/2 delta.
+  bool any = false;
+  for (Eigen::Index i = 0; i < As_.rows(); ++i) {
+    const bool on = steady_[static_cast<std::size_t>(i)];
+    any = any || on;
+    if (on)
+      As_.row(i) = A.row(i).cwiseProduct(inv_sqrt_w_.transpose());
+    else
+      As_.row(i).setZero();
+  }
+  if (!any) return false;
+  G_.noalias() = As_ * As_.transpose();
+  G_.diagonal().array() += 1e-10;
+  for (Eigen::Index i = 0; i < G_.rows(); ++i)
+    if (!steady_[static_cast<std::size_t>(i)]) G_(i, i) = 1.0;  // a decoupled unit row
+  if (!choleskyInPlace(G_)) return false;
+  blend_ = delta_.cwiseQuotient(inv_sqrt_w_);  // W^1/2 delta
+  r_.noalias() = As_ * blend_;
+  G_.triangularView<Eigen::Lower>().solveInPlace(r_);
+  G_.triangularView<Eigen::Lower>().transpose().solveInPlace(r_);
+  blend_.noalias() -= As_.transpose() * r_;
+  blend_ = blend_.cwiseProduct(inv_sqrt_w_);
+  return true;
+}
+
 void SafetyFilter::shape(double t, double dt, bool transition, bool hold, const Eigen::VectorXd& lower,
-                         const Eigen::VectorXd& upper, Eigen::VectorXd& qdot, CycleStatus& st) {
+                         const Eigen::VectorXd& upper, const Eigen::MatrixXd& A,
+                         const std::vector<std::uint8_t>& served, Eigen::VectorXd& qdot, CycleStatus& st) {
+  // While the robot holds no row is served (its command is the stop).
+  if (transition)
+    for (std::size_t i = 0; i < steady_.size(); ++i) steady_[i] = !hold && served_last_[i] && served[i];
+  for (std::size_t i = 0; i < served_last_.size(); ++i) served_last_[i] = !hold && served[i];
   if (transition) {
     delta_ = qdot_last_ - qdot;
     double T = hold ? 0.0 : task_.runtime.transition_time;
@@ -41,7 +84,10 @@ void SafetyFilter::shape(double t, double dt, bool transition, bool hold, const 
   if (ramping_) {
     const double w = 1.0 - (t - ramp_from_) / ramp_time_;
     if (w > 0) {
-      qdot.noalias() += w * delta_;
+      if (projectOffset(A))
+        qdot.noalias() += w * blend_;
+      else
+        qdot.noalias() += w * delta_;
       qdot = qdot.cwiseMin(upper).cwiseMin(vmax_).cwiseMax(lower).cwiseMax(-vmax_);
       st.ramping = true;
     } else {

@@ -162,9 +162,22 @@ TEST(FeatureHealth, APathThatLeavesTheBarrelDropsOnlyItsFeatureAndReacquiresIt) 
   (void)c.step(0.0, q, qdot);
   q += 1e-3 * qdot;
   last = qdot;
+  // The plane's rows (feature a's), which its level meets exactly: the ramp of b's transitions
+  // leaves them alone (SafetyFilter: the blend in their null space), A_a qdot = b_a.
+  std::vector<int> rows_a;
+  for (int i = 0; i < tf.task.numConstraints(); ++i)
+    if (const Output& o = tf.task.constraints[static_cast<std::size_t>(i)].output; o.kind == Output::Kind::Feature && o.feature == fa)
+      rows_a.push_back(i);
+  ASSERT_EQ(rows_a.size(), 2u);
+  int ramping = 0;
+  double worst_a = 0;
   AllocationGuard guard;
   for (int k = 1; k <= 16000; ++k) {
     const CycleStatus st = c.step(k * 1e-3, q, qdot);
+    if (st.ramping) {
+      ++ramping;
+      for (int i : rows_a) worst_a = std::max(worst_a, std::abs(c.A().row(i).dot(qdot) - c.b()[i]));
+    }
     EXPECT_FALSE(st.held);
     EXPECT_TRUE(qdot.allFinite());
     EXPECT_TRUE(isServed(c.health().state(fa)));
@@ -183,6 +196,8 @@ TEST(FeatureHealth, APathThatLeavesTheBarrelDropsOnlyItsFeatureAndReacquiresIt) 
   EXPECT_GE(reacquired, 2);
   EXPECT_GT(recovering, 0);
   EXPECT_LT(worst_step, 0.05) << "rad/s in one cycle";
+  EXPECT_GT(ramping, 100);
+  EXPECT_LT(worst_a, 1e-8) << "m/s: the plane's rows during the ramps";
 }
 
 TEST(FeatureHealth, ARequiredFeatureHoldsTheRobotWithAControlledStop) {

@@ -74,6 +74,10 @@ class FeatureHealth {
   const RecoveryOutput& recovery(int f) const { return recovery_[static_cast<std::size_t>(f)]; }
   /// Features not served at the last update.
   int lostCount() const { return lost_count_; }
+  /// Per constraint row, at the last applyToRows: 1 where the row is its own constraint and is
+  /// served (a joint's row, or a served feature's), 0 where it is masked out or carries a
+  /// recovery output. The SafetyFilter's ramp leaves the rows served across a transition alone.
+  const std::vector<std::uint8_t>& servedRows() const { return served_rows_; }
 
  private:
   /// Feature f's loop is physically closed at this cycle.
@@ -91,6 +95,7 @@ class FeatureHealth {
   std::vector<std::uint8_t> readable_, required_, timeout_drop_, timeout_degrade_;
   std::vector<std::uint8_t> masked_;           // per feature: its rows as they were last set in the mask (1: out)
   std::vector<std::uint8_t> recovering_;       // per feature: its recovery row is in
+  std::vector<std::uint8_t> served_rows_;      // per row: see servedRows()
   std::vector<RecoveryOutput> recovery_;
   Matrix6X jq_, ju_;                           // recovery rows' scratch
   Eigen::VectorXd aq_, au_;

@@ -14,7 +14,14 @@
 //    last command and qdot* the new one (the solve's; 0 while holding), the command is
 //        qdot(t) = qdot*(t) + max(0, 1 - (t - t_{k-1}) / T) (qdot_{k-1} - qdot*(t_k)),
 //    continuous at the switch (Mansard et al.'s smooth task transition, with a linear blend),
-//    T = max(transition_time, max_i |delta_i| / a_i) for a change of rows; for the start of a
+//    T = max(transition_time, max_i |delta_i| / a_i) for a change of rows. The blend leaves
+//    the rows that are served both before and after the switch (A_s, the rows of the other
+//    features) alone: at every cycle of the ramp the offset is taken in their null space at the
+//    current A_s, with the solver's joint weights W,
+//        delta_s = delta - W^-1 A_s^T (A_s W^-1 A_s^T + eps I)^-1 A_s delta,   eps = 1e-10,
+//    so that A_s qdot = A_s qdot* (their own solve) through the ramp: a feature that drops or
+//    returns does not disturb the others' tracking. At the switch A_s delta = O(dt) for rows
+//    that both solves met, so the command stays continuous to first order; for the start of a
 //    hold T = max_i |delta_i| / a_i, so that the stop decelerates at the acceleration limit of
 //    the joint that needs longest and along the direction it moved in. While it blends, the
 //    command is kept in the joint bounds (position braking, velocity limits), which hold 0;
@@ -50,8 +57,11 @@ class SafetyFilter {
   /// The ramp and the controlled stop (see above) on qdot (the solve's, or zero while holding)
   /// at time t, dt after the last cycle; `transition`: the rows that count changed, or the
   /// hold started or ended at this cycle. [lower, upper]: the position-limit bounds.
+  /// A: the task's rows at this cycle; served: per row, 1 where the row is its own constraint
+  /// and served (FeatureHealth::servedRows).
   void shape(double t, double dt, bool transition, bool hold, const Eigen::VectorXd& lower,
-             const Eigen::VectorXd& upper, Eigen::VectorXd& qdot, CycleStatus& st);
+             const Eigen::VectorXd& upper, const Eigen::MatrixXd& A, const std::vector<std::uint8_t>& served,
+             Eigen::VectorXd& qdot, CycleStatus& st);
   /// A cycle without a command (invalid input): the next one starts from rest.
   void stopped() { qdot_last_.setZero(); ramping_ = false; }
   /// The cycle's health from its status (solver, loops, holds, ramp, joint bounds).
@@ -66,7 +76,13 @@ class SafetyFilter {
   bool watch_ = false;
   Eigen::VectorXd last_reading_;  // time of the last usable reading, per measurement
   std::vector<std::uint8_t> timed_out_;
+  /// delta_ in the null space of the steady rows at A (into blend_); false: none steady.
+  bool projectOffset(const Eigen::MatrixXd& A);
+
   Eigen::VectorXd qdot_last_, delta_, vmax_;  // the last command; the blend's offset; velocity limits
+  std::vector<std::uint8_t> served_last_, steady_;  // per row: served at the last cycle; across the switch
+  Eigen::MatrixXd As_, G_;                    // steady rows W^-1/2-scaled (zero rows elsewhere); their Gram
+  Eigen::VectorXd inv_sqrt_w_, blend_, r_;
   double ramp_from_ = 0.0, ramp_time_ = 0.0;
   bool ramping_ = false;
 };
