@@ -124,6 +124,11 @@ itasc_example(fault_wrong_estimate)
 check(fault_wrong_estimate health ${CHECKS}/check_health.py . --max-held-s 0.5)
 check(fault_wrong_estimate summary ${CHECKS}/check_summary.py . estimate_recoveries.count>=1)
 check(fault_wrong_estimate estimates ${CHECKS}/check_estimates.py . --from 14 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})
+itasc_example(fault_wrong_estimate_multi_hypothesis)
+check(fault_wrong_estimate_multi_hypothesis health ${CHECKS}/check_health.py . --max-held-s 0.5)
+check(fault_wrong_estimate_multi_hypothesis summary ${CHECKS}/check_summary.py . estimate_recoveries.count>=1)
+check(fault_wrong_estimate_multi_hypothesis estimates ${CHECKS}/check_estimates.py . --from 14 --length-tol 2e-3
+      --angle-tol-deg 0.3 ${PLANE_ANGLES})
 
 # --- issue: real robots (joint limits and velocity limits inside the solver) ---------------
 itasc_example(joint_limits)

@@ -18,7 +18,7 @@ void HandOverEstimator::predict(double dt, const Eigen::VectorXd& velocity) {
   active_->predict(dt, velocity);
   if (!(dt > 0) || !std::isfinite(dt)) return;
   elapsed_ += dt;
-  if (active_ == first_.get() && elapsed_ >= after_ - 1e-9 * dt) {
+  if (active_ == first_.get() && elapsed_ - stage_from_ >= after_ - 1e-9 * dt) {
     if (second_->restart(first_->mean(), first_->covariance())) {
       active_ = second_.get();
       hand_over_time_ = elapsed_;
@@ -39,12 +39,21 @@ void HandOverEstimator::reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd
   second_->reset(mean, covariance);
   active_ = first_.get();
   elapsed_ = 0.0;
+  stage_from_ = 0.0;
   hand_over_time_ = -1.0;
   handed_this_cycle_ = false;
 }
 
 bool HandOverEstimator::restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
   return active_->restart(mean, covariance);
+}
+
+bool HandOverEstimator::recover(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
+  if (!first_->restart(mean, covariance)) return false;
+  active_ = first_.get();
+  stage_from_ = elapsed_;
+  handed_this_cycle_ = false;
+  return true;
 }
 
 }  // namespace itasc

@@ -174,11 +174,14 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
                                       !closedPhysically(task_.features[static_cast<std::size_t>(m.feature)],
                                                         loops_.status(m.feature), loops_.loop(m.feature).chif));
     }
-    const DivergenceCause c =
-        monitor_.update(st.estimator.nis, st.estimator.used, st.estimator.lockout_recoveries, without_loop);
+    // A global search's innovations (a first stage: hypotheses, particles) are not tested; the
+    // loops at its estimate are.
+    const bool kalman = estimator_->innovationsChiSquared();
+    const DivergenceCause c = monitor_.update(kalman ? st.estimator.nis : 0.0, kalman ? st.estimator.used : 0,
+                                              kalman ? st.estimator.lockout_recoveries : 0, without_loop);
     if (c != DivergenceCause::None) {
       restart_mean_ = estimator_->mean();
-      if (estimator_->restart(restart_mean_, prior_covariance_)) {
+      if (estimator_->recover(restart_mean_, prior_covariance_)) {
         takeMean(chiu);
         loops_.jumped();
         if (batch_) batch_->start(restart_mean_, prior_covariance_, chiu);

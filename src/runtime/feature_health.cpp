@@ -70,7 +70,7 @@ bool FeatureHealth::closed(const LoopSet& loops, int f) const {
 
 void FeatureHealth::beforeCorrection(const LoopSet& loops) {
   for (int f = 0; f < task_.numFeatures(); ++f)
-    readable_[static_cast<std::size_t>(f)] = isServed(state_[static_cast<std::size_t>(f)]) && !isFailure(loops.status(f));
+    readable_[static_cast<std::size_t>(f)] = isServed(state_[static_cast<std::size_t>(f)]) ? !isFailure(loops.status(f)) : closed(loops, f);
 }
 
 bool FeatureHealth::targetInView(const LoopSet& loops, const TaskRows& rows, int f, double t) {

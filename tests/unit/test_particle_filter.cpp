@@ -345,6 +345,47 @@ TEST(HandOverEstimator, HandsTheParticlesMeanAndCovarianceToTheKalmanFilter) {
   EXPECT_EQ(handed, 1);
 }
 
+// The divergence monitor's recovery of a hand-over chain (Estimator::recover): back to the
+// first stage from the given prior (its draw equals a fresh restart of that stage), handed over
+// again `after` seconds later; a plain restart() only restarts the active stage.
+TEST(HandOverEstimator, RecoverGoesBackToTheFirstStageAndHandsOverAgain) {
+  EstimatorOptions o = particleOptions(500, 10, 11);
+  o.hand_over = true;
+  o.hand_over_to = EstimatorOptions::Type::Ekf;
+  o.hand_over_after = 0.1;
+  const Eigen::Vector2d x0(0.1, -0.2), x1(0.3, 0.1);
+  const Eigen::Matrix2d P0 = Eigen::Vector2d(0.01, 0.04).asDiagonal();
+  auto e = makeEstimator(x0, P0, Eigen::VectorXd::Ones(2), Eigen::VectorXd::Zero(2), 2, o);
+  auto* chain = dynamic_cast<HandOverEstimator*>(e.get());
+  ASSERT_NE(chain, nullptr);
+  const double dt = 0.01;
+  for (int k = 1; k <= 12; ++k) e->predict(dt, Eigen::Vector2d::Zero());
+  ASSERT_TRUE(chain->handedOver());
+  EXPECT_TRUE(e->restart(x1, P0));
+  EXPECT_TRUE(chain->handedOver()) << "restart keeps the active stage";
+  EXPECT_TRUE(matrixNear(e->mean(), x1, 0.0));
+  const Eigen::VectorXd mean = x1;
+  const Eigen::MatrixXd prior = 4.0 * P0;
+  AllocationGuard guard;
+  const bool recovered = e->recover(mean, prior);
+  guard.release();
+  EXPECT_EQ(guard.count(), 0u);
+  ASSERT_TRUE(recovered);
+  EXPECT_FALSE(chain->handedOver()) << "recover goes back to the first stage";
+  // The first stage's state is a fresh draw from the new prior: its sample mean within 4
+  // standard errors (500 particles) of x1.
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(e->mean()[i], x1[i], 4.0 * std::sqrt(4.0 * P0(i, i) / 500.0)) << i;
+  EXPECT_FALSE(e->recover(x1, -P0)) << "a prior that is not positive definite is refused";
+  EXPECT_FALSE(chain->handedOver());
+  int k = 0;
+  while (!chain->handedOver() && k < 100) {
+    e->predict(dt, Eigen::Vector2d::Zero());
+    ++k;
+  }
+  EXPECT_EQ(k, 10) << "handed over again 0.1 s after the recovery";
+  EXPECT_NEAR(chain->handOverTime(), 0.22, 1e-9);
+}
+
 /// z1 = x^2 (sharp), z2 = x (weak): z1 alone cannot tell +x from -x.
 class SquareAndWeakLinear final : public MeasurementFunction {
  public:

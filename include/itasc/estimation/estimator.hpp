@@ -130,6 +130,14 @@ class Estimator {
   /// The same in the cycle (no allocation, no exception): false, and the state kept, if the
   /// covariance is not finite and positive definite or a size differs.
   virtual bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) = 0;
+  /// A diverged estimate started again from this prior, in the cycle (no allocation, no
+  /// exception; the DivergenceMonitor's recovery): restart() by default; a hand-over chain goes
+  /// back to its first stage (a multi-hypothesis start, a particle filter) and hands over again.
+  virtual bool recover(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) { return restart(mean, covariance); }
+  /// True where the report's NIS of a consistent estimator follows chi^2 with as many degrees
+  /// of freedom as readings used (a Kalman filter's innovations): what the DivergenceMonitor
+  /// tests. False for a global search (hypotheses, particles), whose spread is the search's.
+  virtual bool innovationsChiSquared() const { return true; }
   /// "ekf", "ukf", "particle", "multi_hypothesis": the estimator.type that builds this
   /// estimator ("particle+ekf" for a hand-over chain).
   virtual const char* name() const = 0;

@@ -61,8 +61,9 @@ struct EstimatorOptions {
   /// readings summed against the 1 - divergence_probability quantile of chi^2 with as many
   /// degrees of freedom as readings; or a gate lock-out; or a feature whose readings arrive
   /// while its model loop has no physical solution, for the whole window. On a detection the
-  /// estimate restarts around its mean with the prior covariance (the start-up batch, where
-  /// configured, starts again from there).
+  /// estimate restarts around its mean with the prior covariance (Estimator::recover: a
+  /// hand-over chain from its first stage; the start-up batch, where configured, starts again
+  /// from there).
   int divergence_window = 0;
   double divergence_probability = 1e-6;
   /// Particle filter (type Particle, particle_filter.hpp): `particles` particles; systematic

@@ -30,15 +30,20 @@ class HandOverEstimator final : public Estimator {
   void reset(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
   /// In the cycle: restarts the active estimator.
   bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
+  /// In the cycle, a diverged estimate: the first estimator from this prior, then the
+  /// hand-over again `after` seconds later (the first stage is the recovery's global search).
+  /// False, and the active estimator kept, if the first refuses the prior.
+  bool recover(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
   /// "first+second", e.g. "particle+ekf".
   const char* name() const override { return name_.c_str(); }
   bool evaluatesAwayFromMean() const override { return active_->evaluatesAwayFromMean(); }
+  bool innovationsChiSquared() const override { return active_->innovationsChiSquared(); }
   bool mayEvaluateAwayFromMean() const override {
     return first_->mayEvaluateAwayFromMean() || second_->mayEvaluateAwayFromMean();
   }
 
   bool handedOver() const { return active_ == second_.get(); }
-  /// Seconds of time updates so far, and the time of the hand-over (-1 before it).
+  /// Seconds of time updates so far, and the time of the last hand-over (-1 before it).
   double elapsed() const { return elapsed_; }
   double handOverTime() const { return hand_over_time_; }
   const Estimator& first() const { return *first_; }
@@ -50,6 +55,7 @@ class HandOverEstimator final : public Estimator {
   std::unique_ptr<Estimator> first_, second_;
   Estimator* active_;
   double after_, elapsed_ = 0.0, hand_over_time_ = -1.0;
+  double stage_from_ = 0.0;  // elapsed_ at which the first stage (re)started
   bool handed_this_cycle_ = false;
   std::string name_;
 };

@@ -51,6 +51,7 @@ class MultiHypothesisStart final : public Estimator {
   bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
   const char* name() const override { return "multi_hypothesis"; }
   bool evaluatesAwayFromMean() const override { return true; }
+  bool innovationsChiSquared() const override { return false; }
 
   int size() const { return static_cast<int>(members_.size()); }
   int best() const { return static_cast<int>(best_); }

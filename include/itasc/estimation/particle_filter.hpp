@@ -90,6 +90,7 @@ class ParticleFilter final : public Estimator {
   bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
   const char* name() const override { return "particle"; }
   bool evaluatesAwayFromMean() const override { return true; }
+  bool innovationsChiSquared() const override { return false; }
 
   int size() const { return static_cast<int>(X_.cols()); }
   /// The particles (n x N, one per column) and their normalised weights.

@@ -47,7 +47,12 @@ class FeatureHealth {
   /// Configuration time. `task` must outlive the object.
   explicit FeatureHealth(const Task& task);
 
-  /// Before the estimator's update: which features' readings may count (readable()).
+  /// Before the estimator's update: which features' readings may count (readable()): a served
+  /// feature's where its model loop did not fail; a lost one's (re-acquiring, dropped) as soon
+  /// as its model loop closes physically at the estimate (converged, spot in front of the
+  /// sensor), before the feature's constraints re-enter: a reading that the model explains is
+  /// information, and the readings are what moves a wrong estimate back to where the feature's
+  /// target is in view again.
   void beforeCorrection(const LoopSet& loops);
   const std::vector<std::uint8_t>& readable() const { return readable_; }
 
