@@ -36,6 +36,7 @@ add_library(itasc
   io/view_log.cpp
   io/task_describe.cpp
   io/batch.cpp
+  io/study.cpp
 )
 # Feature kinds, one file each (task/feature_kind.hpp): a new file is picked up by itself.
 file(GLOB ITASC_FEATURE_KINDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/task/features/*.cpp)

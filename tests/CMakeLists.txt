@@ -24,6 +24,7 @@ add_executable(itasc_tests
   unit/test_unscented_kalman_filter.cpp
   unit/test_row_decimator.cpp
   unit/test_particle_filter.cpp
+  unit/test_study.cpp
   ${PROJECT_SOURCE_DIR}/bench/peer_stack.cpp
 )
 target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main itasc_warnings)
@@ -41,3 +42,12 @@ if(NOT SYSTEM_PYTHON)
   find_program(SYSTEM_PYTHON python3 REQUIRED)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/viewer/tests.cmake)
+
+# itasc study (tests/cli/check_study.py): a small study (2 estimators x 2 prior scales x 3 runs
+# of 1 s), a random-geometry study on both robots, and bad input that leaves --out untouched.
+foreach(what small geometry bad)
+  add_test(NAME cli.study.${what}
+           COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_study.py $<TARGET_FILE:itasc_cli>
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/study_tests/${what} ${what})
+  set_tests_properties(cli.study.${what} PROPERTIES LABELS cli)
+endforeach()

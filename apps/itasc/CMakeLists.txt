@@ -1,4 +1,4 @@
-add_executable(itasc_cli main.cpp commands.cpp view.cpp)
+add_executable(itasc_cli main.cpp commands.cpp view.cpp study.cpp)
 set_target_properties(itasc_cli PROPERTIES OUTPUT_NAME itasc)
 target_link_libraries(itasc_cli PRIVATE itasc::itasc CLI11::CLI11 nlohmann_json::nlohmann_json itasc_warnings)
 target_compile_definitions(itasc_cli PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

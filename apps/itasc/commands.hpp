@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace itasc::cli {
 
@@ -32,6 +33,18 @@ struct BatchArgs {
   double prior_scale = 1.0;
 };
 
+struct StudyArgs {
+  std::string task, out;
+  std::vector<std::string> estimators, prior_scales;  ///< comma-separated lists, as given
+  std::optional<int> runs;
+  std::optional<std::uint64_t> seed;
+  std::string seed_range;  ///< "A:B": seeds A..B (as batch splits), instead of --seed and --runs
+  int jobs = 0;
+  std::optional<double> duration;
+  std::string geometry = "file";  ///< "file" or "random"
+  bool no_plot = false;
+};
+
 int runDescribe(const DescribeArgs& a);
 int runCheck(const std::string& task);
 int runRun(const RunArgs& a);
@@ -42,6 +55,9 @@ int runView(const std::string& dir);
 /// Throws ConfigError (what is missing and why) where this build has no viewer bundle.
 void requireViewer();
 int runBatch(const BatchArgs& a);
+/// DIR/study.json, DIR/study.csv, DIR/runs/*.jsonl and the figure DIR/study_<task>.png (study.cpp).
+/// Every option is checked, and every configuration loaded, before anything runs or DIR is touched.
+int runStudy(const StudyArgs& a);
 int runDemo();
 
 }  // namespace itasc::cli

@@ -6,6 +6,8 @@
 //   itasc run TASK.yaml --out DIR simulate; write DIR/log.csv and DIR/summary.json
 //   itasc plot DIR                figures of a run (PNG) into DIR
 //   itasc view DIR                DIR/view.html: the browser 3-D replay of a run (offline, one file)
+//   itasc batch TASK.yaml ...     Monte-Carlo runs of a task
+//   itasc study TASK.yaml ...     estimators x prior scales, paired by seed (study.cpp)
 //
 // Exit codes: 0 success, 1 bad command line, 2 bad input (file, key, value), 3 other failure,
 // 4 (itasc run) the task was not served: the robot held in more than 10% of the cycles (a
@@ -80,6 +82,25 @@ int main(int argc, char** argv) {
                     "multiply the prior sigma of every estimated coordinate by this factor before drawing the initial "
                     "estimates (default 1)");
 
+  StudyArgs sa;
+  CLI::App* study = app.add_subcommand(
+      "study", "estimators against prior scales, paired by seed: DIR/study.json, study.csv and a figure");
+  study->add_option("task", sa.task, "task file (YAML)")->required();
+  study->add_option("--estimators", sa.estimators,
+                    "comma-separated configurations replacing estimator.type: ekf, ukf, particle, multi_hypothesis, "
+                    "or a hand-over FIRST+SECOND (particle+ekf, multi_hypothesis+ekf)")
+      ->required()->delimiter(',');
+  study->add_option("--prior-scale", sa.prior_scales, "comma-separated prior scales K, e.g. 1,2,3,5")->required()->delimiter(',');
+  study->add_option("--runs", sa.runs, "runs per cell (seeds seed .. seed + runs - 1)");
+  study->add_option("--seed", sa.seed, "first seed (default 1); run i uses seed + i in every cell")->check(kNonNegative);
+  study->add_option("--seed-range", sa.seed_range, "A:B: seeds A..B inclusive, instead of --seed and --runs (to split a study)");
+  study->add_option("--out", sa.out, "output directory")->required();
+  study->add_option("--jobs", sa.jobs, "parallel jobs (default: all cores)");
+  study->add_option("--duration", sa.duration, "simulated time in s (overrides simulation.duration)");
+  study->add_option("--geometry", sa.geometry, "file (the task's geometry) or random (a geometry drawn per seed)")
+      ->check(CLI::IsMember({"file", "random"}));
+  study->add_flag("--no-plot", sa.no_plot, "do not write the figure");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -92,6 +113,7 @@ int main(int argc, char** argv) {
     if (*plot) return runPlot(plot_dir);
     if (*view) return runView(view_dir);
     if (*batch) return runBatch(ba);
+    if (*study) return runStudy(sa);
     return runDemo();
   } catch (const itasc::ConfigError& e) {
     std::fprintf(stderr, "itasc: error: %s\n", e.what());

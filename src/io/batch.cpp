@@ -40,6 +40,72 @@ double chiSquareQuantile(double p, double k) {
   return k * w * w * w;
 }
 
+namespace {
+constexpr double kHistLow = 1e-7;            // s: the first bin's lower edge
+constexpr double kHistRatio = 1.02;          // each bin 2% wide
+constexpr std::size_t kHistBins = 931;       // up to 1e-7 * 1.02^931 = 10 s
+}  // namespace
+
+void StepTimeHistogram::add(double seconds) {
+  if (bins_.empty()) bins_.assign(kHistBins, 0);
+  std::size_t b = 0;
+  if (seconds > kHistLow) {
+    const double k = std::log(seconds / kHistLow) / std::log(kHistRatio);
+    b = std::min(kHistBins - 1, static_cast<std::size_t>(std::isfinite(k) ? k : static_cast<double>(kHistBins)));
+  }
+  ++bins_[b];
+  ++n_;
+}
+
+void StepTimeHistogram::merge(const StepTimeHistogram& o) {
+  if (o.bins_.empty()) return;
+  if (bins_.empty()) bins_.assign(kHistBins, 0);
+  for (std::size_t b = 0; b < kHistBins; ++b) bins_[b] += o.bins_[b];
+  n_ += o.n_;
+}
+
+double StepTimeHistogram::quantile(double p) const {
+  if (n_ == 0) return std::nan("");
+  const long rank = std::max(1L, static_cast<long>(std::ceil(p * static_cast<double>(n_))));
+  long seen = 0;
+  for (std::size_t b = 0; b < kHistBins; ++b) {
+    seen += bins_[b];
+    if (seen >= rank) return kHistLow * std::pow(kHistRatio, static_cast<double>(b) + 0.5);
+  }
+  return kHistLow * std::pow(kHistRatio, static_cast<double>(kHistBins) - 0.5);
+}
+
+double sortedQuantile(const std::vector<double>& v, double p) {
+  if (v.empty()) return std::nan("");
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5))];
+}
+
+void parallelFor(int n, int jobs_wanted, const std::function<void(int)>& f, const std::function<std::string(int)>& label) {
+  if (n <= 0) return;
+  const int jobs = std::max(1, std::min(n, jobs_wanted > 0 ? jobs_wanted : static_cast<int>(std::thread::hardware_concurrency())));
+  std::atomic<int> next{0};
+  std::mutex error_mutex;
+  std::string error;
+  int error_index = n;
+  auto worker = [&]() {
+    for (int i = next++; i < n; i = next++) {
+      try {
+        f(i);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (i < error_index) {  // the first failing index, whatever the thread order
+          error_index = i;
+          error = label(i) + ": " + e.what();
+        }
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int k = 0; k < jobs; ++k) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (!error.empty()) throw ConfigError(error);
+}
+
 int drawInitialEstimate(Simulator& sim, std::uint64_t seed, double prior_scale) {
   if (!(prior_scale > 0) || !std::isfinite(prior_scale))
     throw ConfigError("--prior-scale " + std::to_string(prior_scale) + ": must be a positive, finite factor");
@@ -68,7 +134,6 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
   if (o.runs < 1) throw ConfigError("batch: --runs must be at least 1");
   if (!(o.prior_scale > 0) || !std::isfinite(o.prior_scale))
     throw ConfigError("batch: --prior-scale must be a positive, finite factor");
-  const int jobs = std::max(1, std::min(o.runs, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency())));
   const auto est = tf.task.estimatedIndices();
   // Configuration errors surface here, before any thread starts.
   { Simulator probe(tf.task, tf.simulation); }
@@ -82,51 +147,51 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
     double held_s = 0.0;                 // time with the robot held (or the solver failed)
     std::string service_warning;         // the first of RunLog::serviceWarnings, if any
     double nees_median = std::nan("");  // the run's NEES median after the transient
+    StepTimeHistogram step_times;
   };
   std::vector<Outcome> out(static_cast<std::size_t>(o.runs));
-  std::atomic<int> next{0};
-  std::mutex error_mutex;
-  std::string error;
-  auto worker = [&]() {
-    for (int i = next++; i < o.runs; i = next++) {
-      try {
-        SimulationOptions so = tf.simulation;
-        so.seed = o.seed + static_cast<std::uint64_t>(i);
-        Simulator sim(tf.task, so);
-        const int redraws = o.draw_initial_estimates && !est.empty() ? drawInitialEstimate(sim, so.seed, o.prior_scale) : 0;
-        RunLog log(sim, "", false);
-        sim.run([&](const StepRecord& r) { log.record(r); });
-        Outcome& res = out[static_cast<std::size_t>(i)];
-        nlohmann::json j = nlohmann::json::parse(log.summaryJson(tf.path));
-        j["run"] = i;
-        j["initial_estimate_redraws"] = redraws;
-        res.summary = j.dump();
-        res.redraws = redraws;
-        res.held_s = j["status_counts"]["failed"].get<double>() * so.dt;
-        if (const auto w = log.serviceWarnings(); !w.empty()) res.service_warning = w.front();
-        if (j.contains("nees") && j["nees"]["median_after_transient"].is_number())
-          res.nees_median = j["nees"]["median_after_transient"].get<double>();
-        res.nees = log.neesHistory();
-        res.converged = log.allConverged();
-        res.convergence_time = log.convergenceTime();
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = "run " + std::to_string(i) + ": " + e.what();
-      }
+  parallelFor(o.runs, o.jobs, [&](int i) {
+    SimulationOptions so = tf.simulation;
+    so.seed = o.seed + static_cast<std::uint64_t>(i);
+    TaskFile local;
+    if (o.per_run_task) {
+      local = tf;
+      o.per_run_task(i, local);
     }
-  };
-  std::vector<std::thread> threads;
-  for (int k = 0; k < jobs; ++k) threads.emplace_back(worker);
-  for (auto& t : threads) t.join();
-  if (!error.empty()) throw ConfigError("batch: " + error);
+    const Task& task = o.per_run_task ? local.task : tf.task;
+    Simulator sim(task, so);
+    const int redraws = o.draw_initial_estimates && !est.empty() ? drawInitialEstimate(sim, so.seed, o.prior_scale) : 0;
+    RunLog log(sim, "", false);
+    Outcome& res = out[static_cast<std::size_t>(i)];
+    sim.run([&](const StepRecord& r) {
+      log.record(r);
+      res.step_times.add(r.step_seconds);
+    });
+    nlohmann::json j = nlohmann::json::parse(log.summaryJson(tf.path));
+    j["run"] = i;
+    j["initial_estimate_redraws"] = redraws;
+    res.summary = j.dump();
+    res.redraws = redraws;
+    res.held_s = j["status_counts"]["failed"].get<double>() * so.dt;
+    if (const auto w = log.serviceWarnings(); !w.empty()) res.service_warning = w.front();
+    if (j.contains("nees") && j["nees"]["median_after_transient"].is_number())
+      res.nees_median = j["nees"]["median_after_transient"].get<double>();
+    res.nees = log.neesHistory();
+    res.converged = log.allConverged();
+    res.convergence_time = log.convergenceTime();
+  }, [](int i) { return "batch: run " + std::to_string(i); });
 
   BatchResult r;
   std::vector<double> times, nees_medians;
-  int ok = 0, held = 0;
+  int ok = 0, held = 0, overconfident = 0;
+  StepTimeHistogram step_times;
+  r.nees_chi2_99 = est.empty() ? std::nan("") : chiSquareQuantile(0.99, static_cast<double>(est.size()));
   for (const auto& x : out) {
     r.run_summaries.push_back(x.summary);
     ok += x.converged;
     held += x.held_s > 1.0;
+    overconfident += std::isfinite(x.nees_median) && x.nees_median > r.nees_chi2_99;
+    step_times.merge(x.step_times);
     if (!x.service_warning.empty()) {
       ++r.runs_not_served;
       if (r.service_warnings.size() < 5)
@@ -140,19 +205,17 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
   }
   r.success_rate = static_cast<double>(ok) / o.runs;
   r.ended_held_rate = static_cast<double>(held) / o.runs;
+  r.overconfident_rate = static_cast<double>(overconfident) / o.runs;
   r.redraw_rate = static_cast<double>(r.initial_redraws) / static_cast<double>(r.initial_redraws + o.runs);
+  r.step_time_median = step_times.quantile(0.5);
+  r.step_time_p99 = step_times.quantile(0.99);
   std::sort(nees_medians.begin(), nees_medians.end());
-  auto quantile = [](const std::vector<double>& v, double p) {
-    if (v.empty()) return std::nan("");
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5))];
-  };
-  r.nees_median = quantile(nees_medians, 0.5);
-  r.nees_median_p90 = quantile(nees_medians, 0.9);
+  r.nees_median = sortedQuantile(nees_medians, 0.5);
+  r.nees_median_p90 = sortedQuantile(nees_medians, 0.9);
   std::sort(times.begin(), times.end());
-  auto pct = [&](double p) {
-    if (times.empty()) return std::nan("");
-    return times[std::min(times.size() - 1, static_cast<std::size_t>(p * static_cast<double>(times.size() - 1) + 0.5))];
-  };
+  r.convergence_p50 = sortedQuantile(times, 0.5);
+  r.convergence_p90 = sortedQuantile(times, 0.9);
+  r.nees_time_average = std::nan("");
   nlohmann::json agg;
   agg["task"] = tf.path;
   agg["runs"] = o.runs;
@@ -172,7 +235,10 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
       "a laser spot behind its laser) is redrawn";
   agg["success_rate"] = r.success_rate;
   agg["success_definition"] = "every estimate within tolerance (2 mm, 0.3 deg by default) from some time to the end";
-  agg["convergence_time_s"] = {{"p50", pct(0.5)}, {"p90", pct(0.9)}, {"p99", pct(0.99)}, {"max", times.empty() ? std::nan("") : times.back()}};
+  agg["convergence_time_s"] = {{"p50", r.convergence_p50}, {"p90", r.convergence_p90}, {"p99", sortedQuantile(times, 0.99)},
+                               {"max", times.empty() ? std::nan("") : times.back()}};
+  agg["step_time_us"] = {{"median", 1e6 * r.step_time_median}, {"p99", 1e6 * r.step_time_p99},
+                         {"definition", "every cycle of every run pooled (bins 2% wide); wall clock, load-dependent"}};
   if (!est.empty() && !out.front().nees.empty()) {
     const std::size_t steps = out.front().nees.size();
     r.mean_nees.assign(steps, 0.0);
@@ -192,6 +258,7 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
     double mean = 0;
     for (std::size_t k = 0; k < steps; ++k)
       if (static_cast<double>(k) * tf.simulation.dt >= transient) mean += r.mean_nees[k] / static_cast<double>(counted);
+    r.nees_time_average = counted ? mean : std::nan("");
     nlohmann::json series = nlohmann::json::array();
     const std::size_t stride = std::max<std::size_t>(1, static_cast<std::size_t>(0.1 / tf.simulation.dt + 0.5));
     for (std::size_t k = 0; k < steps; k += stride)
@@ -202,7 +269,10 @@ BatchResult runBatch(const TaskFile& tf, const BatchOptions& o) {
                    {"p90_over_runs_of_run_median_after_1s", r.nees_median_p90},
                    {"band_95_of_average", {r.nees_band_low, r.nees_band_high}},
                    {"fraction_of_cycles_in_band_after_1s", r.nees_fraction_in_band},
-                   {"average_after_1s", mean}};
+                   {"average_after_1s", r.nees_time_average},
+                   {"chi2_99_quantile", r.nees_chi2_99},
+                   {"overconfident_rate", r.overconfident_rate},
+                   {"overconfident_definition", "runs whose own NEES median after 1 s exceeds the chi2(dimension) 99% quantile"}};
   }
   r.aggregate = agg.dump(2);
   return r;

@@ -16,6 +16,21 @@ namespace itasc {
 using detail::Node;
 
 TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& source, const std::string& base_dir);
+TaskFile parseTaskFileRoot(const YAML::Node& root, const std::string& source, const std::string& base_dir);
+
+namespace {
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+std::string baseDir(const std::string& path) {
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return dir.empty() ? "." : dir;
+}
+}  // namespace
 
 TaskFile parseTaskFile(const std::string& text, const std::string& source, const std::string& base_dir) {
   try {
@@ -32,6 +47,10 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
   } catch (const YAML::ParserException& e) {
     throw ConfigError(source + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
+  return parseTaskFileRoot(root, source, base_dir);
+}
+
+TaskFile parseTaskFileRoot(const YAML::Node& root, const std::string& source, const std::string& base_dir) {
   const Node top(root, "", &source);
   if (!root.IsMap()) top.fail("a task file is a map with keys robot, objects, features, constraints, ...");
   top.allowKeys({"name", "robot", "uncertainty", "fading", "objects", "features", "constraints", "measurements",
@@ -63,13 +82,45 @@ TaskFile parseTaskFileUnchecked(const std::string& text, const std::string& sour
   return tf;
 }
 
-TaskFile loadTaskFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string dir = std::filesystem::path(path).parent_path().string();
-  return parseTaskFile(text.str(), path, dir.empty() ? "." : dir);
+TaskFile loadTaskFile(const std::string& path) { return parseTaskFile(readFile(path), path, baseDir(path)); }
+
+TaskFile loadTaskFileWithEstimator(const std::string& path, const std::string& config, const std::string& option) {
+  const std::string what = option + " " + config + ": ";
+  const auto plus = config.find('+');
+  const std::string first = config.substr(0, plus);
+  const std::string second = plus == std::string::npos ? std::string() : config.substr(plus + 1);
+  if (first.empty() || (plus != std::string::npos && second.empty()))
+    throw ConfigError(what + "an estimator type (ekf, ukf, particle, multi_hypothesis) or a hand-over FIRST+SECOND, "
+                             "e.g. multi_hypothesis+ekf");
+  if (second.find('+') != std::string::npos)
+    throw ConfigError(what + "at most one hand-over (FIRST+SECOND, e.g. particle+ekf)");
+  const std::string text = readFile(path);
+  try {
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::ParserException& e) {
+      throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    }
+    if (root.IsMap()) {
+      if (!root["estimator"] || root["estimator"].IsNull()) root["estimator"] = YAML::Node(YAML::NodeType::Map);
+      YAML::Node e = root["estimator"];
+      if (e.IsMap()) {
+        e["type"] = first;
+        if (second.empty()) {
+          e.remove("hand_over");
+        } else {
+          if (!e["hand_over"] || !e["hand_over"].IsMap()) e["hand_over"] = YAML::Node(YAML::NodeType::Map);
+          e["hand_over"]["to"] = second;
+        }
+      }
+    }
+    return parseTaskFileRoot(root, path, baseDir(path));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(what + path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const ConfigError& e) {
+    throw ConfigError(what + e.what());
+  }
 }
 
 std::string simulationStepsError(double dt, double duration) {

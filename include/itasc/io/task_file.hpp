@@ -23,6 +23,15 @@ std::string simulationStepsError(double dt, double duration);
 /// Loads and validates a task file. Throws ConfigError "<file>:<line>: <key path>: <what>".
 TaskFile loadTaskFile(const std::string& path);
 
+/// Loads a task file with its estimator configuration replaced by `config`, as if the file said
+/// so: an estimator type ("ekf", "ukf", "particle", "multi_hypothesis") sets estimator.type and
+/// drops estimator.hand_over; a hand-over chain "FIRST+SECOND" sets estimator.type: FIRST and
+/// estimator.hand_over.to: SECOND (its `after` as in the file, else 1 s). The other estimator
+/// keys stay, and the result is validated exactly as the file would be with those keys (a key of
+/// another type is refused, not dropped). Throws ConfigError "<option> <config>: <what>".
+TaskFile loadTaskFileWithEstimator(const std::string& path, const std::string& config,
+                                   const std::string& option = "--estimators");
+
 /// The same from text; `source` names it in messages and `base_dir` resolves relative paths.
 TaskFile parseTaskFile(const std::string& text, const std::string& source, const std::string& base_dir);
 
