@@ -3,7 +3,6 @@
 #include <cstdint>
 #include <optional>
 #include <string>
-#include <vector>
 
 namespace itasc::cli {
 
@@ -35,7 +34,7 @@ struct BatchArgs {
 
 struct StudyArgs {
   std::string task, out;
-  std::vector<std::string> estimators, prior_scales;  ///< comma-separated lists, as given
+  std::string estimators, prior_scales;  ///< comma-separated lists, as given
   std::optional<int> runs;
   std::optional<std::uint64_t> seed;
   std::string seed_range;  ///< "A:B": seeds A..B (as batch splits), instead of --seed and --runs

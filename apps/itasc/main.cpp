@@ -89,8 +89,8 @@ int main(int argc, char** argv) {
   study->add_option("--estimators", sa.estimators,
                     "comma-separated configurations replacing estimator.type: ekf, ukf, particle, multi_hypothesis, "
                     "or a hand-over FIRST+SECOND (particle+ekf, multi_hypothesis+ekf)")
-      ->required()->delimiter(',');
-  study->add_option("--prior-scale", sa.prior_scales, "comma-separated prior scales K, e.g. 1,2,3,5")->required()->delimiter(',');
+      ->required();
+  study->add_option("--prior-scale", sa.prior_scales, "comma-separated prior scales K, e.g. 1,2,3,5")->required();
   study->add_option("--runs", sa.runs, "runs per cell (seeds seed .. seed + runs - 1)");
   study->add_option("--seed", sa.seed, "first seed (default 1); run i uses seed + i in every cell")->check(kNonNegative);
   study->add_option("--seed-range", sa.seed_range, "A:B: seeds A..B inclusive, instead of --seed and --runs (to split a study)");

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "commands.hpp"
 #include "itasc/error.hpp"
@@ -31,6 +32,16 @@ std::uint64_t parseSeed(const std::string& s, const std::string& range) {
   return std::stoull(s);
 }
 
+// "a,b,,c" -> {"a", "b", "", "c"}; "" -> {} (an empty list, which the study refuses by name).
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> v;
+  if (s.empty()) return v;
+  std::size_t from = 0;
+  for (std::size_t comma; (comma = s.find(',', from)) != std::string::npos; from = comma + 1) v.push_back(s.substr(from, comma - from));
+  v.push_back(s.substr(from));
+  return v;
+}
+
 void writeFile(const std::filesystem::path& p, const std::string& text) {
   std::ofstream f(p);
   f << text;
@@ -41,8 +52,11 @@ void writeFile(const std::filesystem::path& p, const std::string& text) {
 
 int runStudy(const StudyArgs& a) {
   StudyOptions o;
-  o.estimators = a.estimators;
-  for (const auto& s : a.prior_scales) o.prior_scales.push_back(parseScale(s));
+  o.estimators = splitList(a.estimators);
+  for (const auto& s : splitList(a.prior_scales)) {
+    if (s.empty()) throw ConfigError("--prior-scale " + a.prior_scales + ": an empty entry in the list (e.g. 1,2,3,5)");
+    o.prior_scales.push_back(parseScale(s));
+  }
   if (!a.seed_range.empty()) {
     if (a.seed || a.runs) throw ConfigError("--seed-range replaces --seed and --runs: give one or the other");
     const auto colon = a.seed_range.find(':');
