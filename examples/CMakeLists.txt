@@ -48,6 +48,12 @@ check(fig3_plane_barrel estimates ${CHECKS}/check_estimates.py . --from 8 --leng
 check(fig3_plane_barrel spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
 check(fig3_plane_barrel summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
 
+# fig3's estimation on the 7-DOF iiwa (the geometry study's second robot): the same expectations.
+itasc_example(fig3_plane_barrel_iiwa)
+check(fig3_plane_barrel_iiwa estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})
+check(fig3_plane_barrel_iiwa spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
+check(fig3_plane_barrel_iiwa summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
+
 # fig3 with the unscented Kalman filter (estimator.type ukf): the same expectations.
 itasc_example(fig3_plane_barrel_ukf)
 check(fig3_plane_barrel_ukf estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})

@@ -106,8 +106,9 @@ int drawInitialEstimate(Simulator& sim, std::uint64_t seed, double prior_scale =
 /// ConfigError on bad options or task errors.
 BatchResult runBatch(const TaskFile& tf, const BatchOptions& options);
 
-/// Quantile of the chi-square distribution with k degrees of freedom (Wilson-Hilferty; relative
-/// error below 1e-3 for k >= 10).
+/// Quantile of the chi-square distribution with k degrees of freedom (Wilson-Hilferty). Of the
+/// 99% quantile against the table: relative error 2.0e-3 at k = 5 (15.117 for 15.086), 1.3e-3 at
+/// k = 10, smaller for larger k (tests/unit/test_study.cpp).
 double chiSquareQuantile(double p, double k);
 
 }  // namespace itasc
