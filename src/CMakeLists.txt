@@ -20,6 +20,7 @@ add_library(itasc
   estimation/particle_filter.cpp
   estimation/multi_hypothesis_start.cpp
   estimation/hand_over_estimator.cpp
+  estimation/sliding_window_smoother.cpp
   task/measurement_model.cpp
   runtime/loop_set.cpp
   runtime/estimation_stage.cpp

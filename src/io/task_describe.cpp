@@ -184,6 +184,11 @@ std::string describeTask(const TaskFile& tf) {
       << e.ukf_retries << "), gate " << fmt("%.6g", e.gate) << " (nu^2/S), lockout " << e.lockout
       << " readings, fading_period " << fmt("%.6g", e.fading_period) << " s, min_variance "
       << fmt("%.3g", e.min_variance) << "\n";
+  else if (kalman == EstimatorOptions::Type::Smoother)
+    o << "estimator: type smoother (sliding-window MAP: window " << e.window << " cycles, " << e.iterations
+      << " Gauss-Newton pass(es) per cycle, arrival cost by EKF updates), gate " << fmt("%.6g", e.gate)
+      << " (nu^2/S), fading_period " << fmt("%.6g", e.fading_period) << " s, min_variance "
+      << fmt("%.3g", e.min_variance) << "\n";
   else
     o << "estimator: type ekf (extended Kalman filter), gate " << fmt("%.6g", e.gate) << " (nu^2/S), lockout "
       << e.lockout << " readings, iterations " << e.iterations << ", fading_period " << fmt("%.6g", e.fading_period)

@@ -32,7 +32,7 @@ void parseEstimator(const Node& e, Task& task) {
                "iterations", "lockout", "observability_window", "observability_check", "observability_threshold",
                "startup_batch", "startup_batch_per_cycle", "ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries",
                "divergence_window", "divergence_probability", "particles", "resample_ess", "tempering_ess",
-               "tempering_stages", "liu_west_discount", "seed", "hypotheses", "hypothesis_spread", "hand_over"});
+               "tempering_stages", "liu_west_discount", "seed", "hypotheses", "hypothesis_spread", "hand_over", "window"});
   using Type = EstimatorOptions::Type;
   EstimatorOptions& o = task.estimator;
   if (e.has("type")) {
@@ -41,7 +41,8 @@ void parseEstimator(const Node& e, Task& task) {
     else if (type == "ukf") o.type = Type::Ukf;
     else if (type == "particle") o.type = Type::Particle;
     else if (type == "multi_hypothesis") o.type = Type::MultiHypothesis;
-    else e["type"].fail("unknown estimator type '" + type + "' (ekf, ukf, particle, multi_hypothesis)");
+    else if (type == "smoother") o.type = Type::Smoother;
+    else e["type"].fail("unknown estimator type '" + type + "' (ekf, ukf, particle, multi_hypothesis, smoother)");
   }
   if (e.has("hand_over")) {
     const Node h = e["hand_over"];
@@ -52,7 +53,8 @@ void parseEstimator(const Node& e, Task& task) {
     const std::string to = h.required("to").toString();
     if (to == "ekf") o.hand_over_to = Type::Ekf;
     else if (to == "ukf") o.hand_over_to = Type::Ukf;
-    else h["to"].fail("unknown estimator '" + to + "' to hand over to (ekf, ukf)");
+    else if (to == "smoother") o.hand_over_to = Type::Smoother;
+    else h["to"].fail("unknown estimator '" + to + "' to hand over to (ekf, ukf, smoother)");
     o.hand_over = true;
     o.hand_over_after = h.positive("after", o.hand_over_after);
   }
@@ -62,8 +64,15 @@ void parseEstimator(const Node& e, Task& task) {
   const bool ukf_keys = runs(Type::Ukf) || o.type == Type::MultiHypothesis;
   const std::string this_one = o.hand_over ? std::string(toString(o.type)) + " handing over to " + toString(o.hand_over_to)
                                            : std::string(toString(o.type));
-  for (const char* k : {"second_order", "second_order_threshold", "second_order_recheck", "iterations"})
+  for (const char* k : {"second_order", "second_order_threshold", "second_order_recheck"})
     if (!runs(Type::Ekf) && e.has(k)) e[k].fail("applies to estimator type ekf only (this estimator is " + this_one + ")");
+  if (!runs(Type::Ekf) && !runs(Type::Smoother) && e.has("iterations"))
+    e["iterations"].fail("applies to estimator types ekf and smoother only (this estimator is " + this_one + ")");
+  if (!runs(Type::Smoother) && e.has("window"))
+    e["window"].fail("applies to estimator type smoother only (this estimator is " + this_one + ")");
+  // The smoother's window, in cycles (readings of one cycle each): at least one cycle.
+  o.window = e.intIn("window", o.window, 1, 100000,
+                     "must be from 1 to 100000 cycles (a window shorter than one cycle holds no reading)");
   for (const char* k : {"ukf_alpha", "ukf_beta", "ukf_kappa", "ukf_retries"})
     if (!ukf_keys && e.has(k))
       e[k].fail("applies to estimator type ukf only (and to the hypotheses of multi_hypothesis; this estimator is " +
@@ -117,7 +126,9 @@ void parseEstimator(const Node& e, Task& task) {
                  0, 1000000, "must be from 0 (off) to 1000000 cycles");
   task.estimator.startup_batch_per_cycle = e.intIn("startup_batch_per_cycle", task.estimator.startup_batch_per_cycle,
                  2, 1000000, "must be from 2 to 1000000 stored cycles");
-  task.estimator.iterations = e.intIn("iterations", task.estimator.iterations, 1, 20, "must be from 1 to 20");
+  task.estimator.iterations = e.intIn("iterations", task.estimator.iterations, 1, 20,
+                                      runs(Type::Smoother) ? "must be from 1 to 20 Gauss-Newton passes per cycle"
+                                                           : "must be from 1 to 20");
   task.estimator.divergence_window = e.intIn("divergence_window", task.estimator.divergence_window, 0, 1000000,
                                              "must be from 0 (off) to 1000000 cycles");
   if (e.has("divergence_probability")) {

@@ -57,6 +57,18 @@ EstimationStage::EstimationStage(const Task& task, LoopSet& loops)
     x_mean_.setZero(ne);
     h_row_.setZero(ne);
   }
+  if (const int slots = estimator_->windowSlots(); slots > 0) {  // the smoother's history
+    window_robot_.assign(static_cast<std::size_t>(slots), RobotData(task_.robot));
+    for (int f = 0; f < task_.numFeatures(); ++f) {
+      window_chif_.emplace_back(6, slots);
+      window_chif_.back().setZero();
+      window_loops_.emplace_back(task_, f);
+      window_loops_.back().h_rows = loops_.loop(f).h_rows;
+    }
+    window_ok_.assign(static_cast<std::size_t>(task_.numFeatures()), 0);
+    window_chiu_ = task_.uncertaintyValues();
+    if (h_row_.size() != ne) h_row_.setZero(ne);
+  }
   if (task_.estimator.startup_batch > 0) {  // validateTask checked startupBatchProblem
     batch_ = std::make_unique<StartupBatch>(task_, model_, task_.estimator.startup_batch,
                                             task_.estimator.startup_batch_per_cycle, task_.estimator.gate);
@@ -141,6 +153,48 @@ bool EstimationStage::evaluateSigmaPoint(const Eigen::VectorXd& x, bool with_h, 
     out.H.row(j) = h_row_.transpose();
   }
   return true;
+}
+
+bool EstimationStage::keep(int slot) {
+  if (slot < 0 || static_cast<std::size_t>(slot) >= window_robot_.size() || !robot_) return false;
+  window_robot_[static_cast<std::size_t>(slot)] = *robot_;  // same sizes: no allocation
+  for (int f = 0; f < task_.numFeatures(); ++f)
+    window_chif_[static_cast<std::size_t>(f)].col(slot) = loops_.loop(f).chif;
+  return true;
+}
+
+bool EstimationStage::linearizeKept(int slot, const Eigen::VectorXd& x, LinearizedMeasurements& out) {
+  if (slot < 0 || static_cast<std::size_t>(slot) >= window_robot_.size()) return false;
+  const std::vector<int>& est = model_.estimated();
+  if (chiu_) window_chiu_ = *chiu_;  // the known coordinates
+  for (std::size_t k = 0; k < est.size(); ++k) window_chiu_[est[k]] = x[static_cast<Eigen::Index>(k)];
+  for (auto& ok : window_ok_) ok = 0;
+  for (int j = 0; j < model_.size(); ++j)  // the loops some usable reading reads
+    if (out.valid[j]) window_ok_[static_cast<std::size_t>(model_.feature(j))] = 1;
+  const RobotData& rd = window_robot_[static_cast<std::size_t>(slot)];
+  for (int f = 0; f < task_.numFeatures(); ++f) {
+    const std::size_t fi = static_cast<std::size_t>(f);
+    if (!window_ok_[fi]) continue;
+    LoopData& L = window_loops_[fi];
+    L.chif = window_chif_[fi].col(slot);
+    const LoopStatus s = model_.close(f, rd, window_chiu_, L);
+    const bool ok = !isFailure(s) && s != LoopStatus::NotConverged && closedPhysically(task_.features[fi], s, L.chif);
+    if (ok) window_chif_[fi].col(slot) = L.chif;  // the warm start of the next pass
+    window_ok_[fi] = ok;
+  }
+  bool any = false;
+  for (int j = 0; j < model_.size(); ++j) {
+    if (!window_ok_[static_cast<std::size_t>(model_.feature(j))]) {  // no reading to use, or no model at x
+      out.zhat[j] = std::numeric_limits<double>::quiet_NaN();
+      out.H.row(j).setConstant(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    out.zhat[j] = model_.predict(j, window_loops_);
+    model_.gradient(j, window_loops_, h_row_);
+    out.H.row(j) = h_row_.transpose();
+    any = true;
+  }
+  return any;
 }
 
 void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, const Eigen::VectorXd& z,

@@ -22,7 +22,8 @@
 // mean, and again at each iterate of the iterated update; a UKF at its sigma points; a
 // smoother over a window). Estimators implementing the interface: ExtendedKalmanFilter
 // (below), UnscentedKalmanFilter (unscented_kalman_filter.hpp), ParticleFilter
-// (particle_filter.hpp), MultiHypothesisStart (multi_hypothesis_start.hpp) and the hand-over
+// (particle_filter.hpp), MultiHypothesisStart (multi_hypothesis_start.hpp),
+// SlidingWindowSmoother (sliding_window_smoother.hpp) and the hand-over
 // chain HandOverEstimator (hand_over_estimator.hpp); makeEstimator
 // (make_estimator.hpp) builds the one `estimator.type` names. The runtime implements it through the position loops
 // (task/measurement_model.hpp) and makes chi_f consistent with (q, x) before and after
@@ -107,6 +108,25 @@ class MeasurementFunction {
   /// out.zhat = h(x) only (out.H unspecified): for an estimator that needs no derivatives
   /// there (a UKF's sigma points). By default linearize(x, false, out).
   virtual bool evaluate(const Eigen::VectorXd& x, LinearizedMeasurements& out) { return linearize(x, false, out); }
+
+  /// Windowed estimators (the sliding-window smoother, sliding_window_smoother.hpp): keeps, in
+  /// history slot `slot` (0 .. Estimator::windowSlots() - 1), what this cycle's readings need
+  /// to be evaluated again in a later cycle (the robot's pose, each loop's chi_f as its warm
+  /// start). False if the function keeps no history. No allocation, no exceptions.
+  virtual bool keep(int slot) {
+    (void)slot;
+    return false;
+  }
+  /// out.zhat and out.H of the readings kept in `slot`, at state x (the loops of that cycle's
+  /// pose closed at x, warm started from the slot's last solution, which this updates). A
+  /// reading whose loop has no physical solution at x has zhat NaN; false if none has a value.
+  /// No allocation, no exceptions.
+  virtual bool linearizeKept(int slot, const Eigen::VectorXd& x, LinearizedMeasurements& out) {
+    (void)slot;
+    (void)x;
+    (void)out;
+    return false;
+  }
 };
 
 class Estimator {
@@ -139,6 +159,10 @@ class Estimator {
   virtual bool evaluatesAwayFromMean() const { return false; }
   /// True if it may ever do so (configuration: the runtime allocates its scratch loops).
   virtual bool mayEvaluateAwayFromMean() const { return evaluatesAwayFromMean(); }
+  /// History slots the estimator asks its MeasurementFunction to keep (keep, linearizeKept):
+  /// 0 for a filter, the window length for the smoother (configuration: the runtime allocates
+  /// them once).
+  virtual int windowSlots() const { return 0; }
 };
 
 /// Extended Kalman filter with fading memory, Joseph-form update, gating and a

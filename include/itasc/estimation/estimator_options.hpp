@@ -9,8 +9,9 @@ namespace itasc {
 struct EstimatorOptions {
   /// Which estimator (estimation/make_estimator.hpp): the extended Kalman filter of the paper,
   /// the unscented Kalman filter (unscented_kalman_filter.hpp), the particle filter
-  /// (particle_filter.hpp) or the multi-hypothesis start (multi_hypothesis_start.hpp).
-  enum class Type { Ekf, Ukf, Particle, MultiHypothesis } type = Type::Ekf;
+  /// (particle_filter.hpp), the multi-hypothesis start (multi_hypothesis_start.hpp) or the
+  /// sliding-window smoother (sliding_window_smoother.hpp).
+  enum class Type { Ekf, Ukf, Particle, MultiHypothesis, Smoother } type = Type::Ekf;
   /// Mahalanobis gate on each scalar innovation: rejected if nu^2 / S > gate (default 16,
   /// i.e. 4 sigma; a consistent filter rejects 6e-5 of good readings).
   double gate = 16.0;
@@ -38,7 +39,12 @@ struct EstimatorOptions {
   int second_order_recheck = 50;
   /// Iterations of the measurement update while the second-order terms matter (iterated
   /// EKF: re-linearise through the loops at the updated estimate); 1: a plain update.
+  /// The sliding-window smoother (type Smoother): Gauss-Newton passes per cycle over its window.
   int iterations = 3;
+  /// Sliding-window smoother (type Smoother, sliding_window_smoother.hpp): the window holds the
+  /// readings of the last `window` cycles (at least 1); older readings are folded into the
+  /// arrival cost. Each cycle runs `iterations` Gauss-Newton passes over the window.
+  int window = 20;
   /// Start-up batch (runtime/startup_batch.hpp): Gauss-Newton passes over the readings of the
   /// first `startup_batch` cycles, each re-linearised at the latest estimate, whose results
   /// replace the filter's mean and covariance; 0: off. A pass handles at most
@@ -84,18 +90,19 @@ struct EstimatorOptions {
   int hypotheses = 16;
   double hypothesis_spread = 0.0;
   /// Hand-over (hand_over_estimator.hpp): after `hand_over_after` seconds the estimator hands
-  /// its mean and covariance to a new estimator of type `hand_over_to` (Ekf or Ukf).
+  /// its mean and covariance to a new estimator of type `hand_over_to` (Ekf, Ukf or Smoother).
   bool hand_over = false;
   Type hand_over_to = Type::Ekf;
   double hand_over_after = 1.0;
 };
 
-/// "ekf", "ukf", "particle" or "multi_hypothesis".
+/// "ekf", "ukf", "particle", "multi_hypothesis" or "smoother".
 inline const char* toString(EstimatorOptions::Type t) {
   switch (t) {
     case EstimatorOptions::Type::Ukf: return "ukf";
     case EstimatorOptions::Type::Particle: return "particle";
     case EstimatorOptions::Type::MultiHypothesis: return "multi_hypothesis";
+    case EstimatorOptions::Type::Smoother: return "smoother";
     case EstimatorOptions::Type::Ekf: break;
   }
   return "ekf";

@@ -2,11 +2,12 @@
 // Hand-over between estimators (issue 12, item 5; docs/estimation.md "Hand-over"): a first
 // estimator (a particle filter, a multi-hypothesis start) runs for `after` seconds of time
 // updates; then, at the end of the time update in which that time is reached, the second
-// (an EKF or a UKF, built at configuration time) restarts from the first's mean and covariance
+// (an EKF, a UKF or the sliding-window smoother, built at configuration time) restarts from the first's mean and covariance
 // and runs from there on. If that covariance is not positive definite, the first keeps running
 // and the hand-over is tried again at the next time update. The first is no longer updated
 // after the hand-over. reset() goes back to the first. No allocation or exception in the cycle.
 
+#include <algorithm>
 #include <memory>
 #include <string>
 
@@ -36,6 +37,8 @@ class HandOverEstimator final : public Estimator {
   bool mayEvaluateAwayFromMean() const override {
     return first_->mayEvaluateAwayFromMean() || second_->mayEvaluateAwayFromMean();
   }
+
+  int windowSlots() const override { return std::max(first_->windowSlots(), second_->windowSlots()); }
 
   bool handedOver() const { return active_ == second_.get(); }
   /// Seconds of time updates so far, and the time of the hand-over (-1 before it).

@@ -9,7 +9,8 @@
 namespace itasc {
 
 /// Configuration time: the estimator of `options.type` (ExtendedKalmanFilter,
-/// UnscentedKalmanFilter, ParticleFilter or MultiHypothesisStart), wrapped in a
+/// UnscentedKalmanFilter, ParticleFilter, MultiHypothesisStart or
+/// SlidingWindowSmoother), wrapped in a
 /// HandOverEstimator to a second one of type `options.hand_over_to` if `options.hand_over`, with prior (mean, covariance), per-state fading factors and
 /// process noise (unit/sqrt(s)), for up to `max_measurements` readings per cycle. Throws
 /// std::invalid_argument on bad sizes or values.

@@ -25,6 +25,11 @@
 // filter, where only the readings are asked for (MeasurementFunction::evaluate) and a laser
 // loop's readings read its distance alone, a particle's distance comes from the ray cast alone
 // (laserDistanceAt); the UKF's sigma points keep the full closure.
+// For the sliding-window smoother the stage keeps a history (MeasurementFunction::keep) of
+// Estimator::windowSlots() slots: each cycle's robot pose and each loop's chi_f; a kept slot
+// is evaluated again at any x on the stage's window loops, closed from the slot's last
+// solution (which they update), only the loops a usable reading of the slot reads; a loop
+// without a physical solution there gives NaN readings (the smoother leaves them out).
 // Configuration allocates; the cycle's methods are allocation-free and do not throw.
 
 #include <memory>
@@ -82,6 +87,15 @@ class EstimationStage final : private MeasurementFunction {
   /// UKF: the readings at a sigma point x on the scratch loops; with `with_h`, H as well.
   bool evaluateSigmaPoint(const Eigen::VectorXd& x, bool with_h, LinearizedMeasurements& out);
   bool evaluate(const Eigen::VectorXd& x, LinearizedMeasurements& out) override;
+  /// The smoother's history (Estimator::windowSlots): this cycle's pose and warm starts kept
+  /// in a slot; a kept slot's readings evaluated at x on the window's scratch loops.
+  bool keep(int slot) override;
+  bool linearizeKept(int slot, const Eigen::VectorXd& x, LinearizedMeasurements& out) override;
+  std::vector<RobotData> window_robot_;                           // per slot: the pose
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> window_chif_;  // per loop: 6 x slots, warm starts
+  std::vector<LoopData> window_loops_;                            // scratch loops of a kept slot
+  std::vector<char> window_ok_;                                   // per loop: closed physically at x
+  Eigen::VectorXd window_chiu_;                                   // chi_u at the evaluated x
   std::vector<LoopData> sigma_loops_;    // UKF: the loops at a sigma point (scratch)
   std::vector<char> moved_;              // UKF: per loop, 0 as at the mean, 1 closed at the point, 2 no solution there
   std::vector<char> distance_only_;      // per loop: a laser loop whose readings read its distance only (ray cast)
