@@ -64,6 +64,17 @@ add_test(NAME example.fig3_plane_barrel.check_type
 set_tests_properties(example.fig3_plane_barrel.check_type PROPERTIES LABELS example
                      PASS_REGULAR_EXPRESSION "estimator: type ekf \\(extended Kalman filter\\)")
 
+# fig3 with the sliding-window smoother (estimator.type smoother, issue 12 item 4): the EKF's
+# expectations.
+itasc_example(fig3_plane_barrel_smoother)
+check(fig3_plane_barrel_smoother estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})
+check(fig3_plane_barrel_smoother spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
+check(fig3_plane_barrel_smoother summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
+add_test(NAME example.fig3_plane_barrel_smoother.check_type
+         COMMAND itasc_cli check ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel_smoother.yaml)
+set_tests_properties(example.fig3_plane_barrel_smoother.check_type PROPERTIES LABELS example
+                     PASS_REGULAR_EXPRESSION "estimator: type smoother \\(sliding-window MAP: window 50 cycles, 2 Gauss-Newton")
+
 # fig3 with the hand-overs of issue 12 (docs/estimation.md): the runs complete without a failed
 # cycle, the hand-over happens at 1 s. (No estimate checks yet. fig3_plane_barrel_particle.yaml,
 # the particle filter alone for 16 s, is not run here: about 40 s on CI's loaded machine, and

@@ -24,6 +24,7 @@ add_executable(itasc_tests
   unit/test_unscented_kalman_filter.cpp
   unit/test_row_decimator.cpp
   unit/test_particle_filter.cpp
+  unit/test_sliding_window_smoother.cpp
   ${PROJECT_SOURCE_DIR}/bench/peer_stack.cpp
 )
 target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main itasc_warnings)

@@ -228,6 +228,26 @@ TEST(EstimationCycle, ControllerStepWithTheStartupBatchAllocatesNothing) {
   EXPECT_GT(c.startupBatch()->passes(), 10);
 }
 
+// The sliding-window smoother in the cycle allocates nothing (its history kept by the stage,
+// the passes re-linearising the window, the fold-in of the arrival cost), alone and as the
+// second stage of a hand-over from the multi-hypothesis start.
+TEST(EstimationCycle, ControllerStepWithTheSmootherAllocatesNothing) {
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_smoother.yaml");
+  tf.task.estimator.window = 40;  // full after 40 of the 300 cycles: the fold-in runs
+  {
+    Controller c(tf.task);
+    EXPECT_EQ(allocationsIn300Cycles(c, tf.task.q0), 0u);
+  }
+  tf.task.estimator.type = EstimatorOptions::Type::MultiHypothesis;
+  tf.task.estimator.hypotheses = 4;
+  tf.task.estimator.hand_over = true;
+  tf.task.estimator.hand_over_to = EstimatorOptions::Type::Smoother;
+  tf.task.estimator.hand_over_after = 0.1;
+  Controller c(tf.task);
+  EXPECT_EQ(allocationsIn300Cycles(c, tf.task.q0), 0u);
+  EXPECT_STREQ(c.estimator()->name(), "multi_hypothesis+smoother");
+}
+
 // A hand-built task gets the task file's rule (startupBatchProblem) from the Controller.
 TEST(StartupBatch, ControllerRefusesCoordinatesThatAreNotStatic) {
   TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");  // fading 1.1, 1.12

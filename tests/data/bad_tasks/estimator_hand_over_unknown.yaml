@@ -1,4 +1,4 @@
-# FAULT: estimator.hand_over.to is "smoother" (ekf or ukf).
+# FAULT: estimator.hand_over.to is "kalman" (ekf, ukf or smoother).
 # Otherwise valid: examples/laser_tracing_known.yaml reduced to laser a on the plane.
 
 name: small_laser_task
@@ -37,6 +37,6 @@ constraints:
     gain: 20
     trajectory: {type: sine, amplitude: 0.10, period: 4, offset: 0.0}
 
-estimator: {type: particle, hand_over: {to: smoother, after: 1}}
+estimator: {type: particle, hand_over: {to: kalman, after: 1}}
 
 simulation: {dt: 0.001, duration: 2}
