@@ -10,6 +10,8 @@
 //   Cycle          the whole cycle (q, z) -> qdot, estimate updated
 //   Cycle_ukf      itasc's cycle with estimator.type ukf (itasc only)
 //   Cycle_particle itasc's cycle with estimator.type particle, 1000 particles (itasc only)
+//   Cycle_smoother itasc's cycle with estimator.type smoother, the options of
+//                  examples/fig3_plane_barrel_smoother.yaml (window 50 cycles, 2 passes; itasc only)
 //   Kinematics     robot FK + Jacobians, loop poses, J_q, J_u, J_vkc and M = J_vkc^-1 [J_q J_u]
 //                  per VKC, at fixed (chi_u, chi_f) (itasc: loopPoses + loopJacobians)
 //   Solve          qdot from A, b (itasc: VelocitySolver::solve; peer: JacobiSVD pseudoinverse)
@@ -30,6 +32,7 @@ struct Fig3 {
   Task plain;
   Task plain_ukf;  // plain with estimator.type ukf
   Task plain_particle;  // plain with estimator.type particle, 1000 particles
+  Task plain_smoother;  // plain with the smoother example's estimator (window 50, 2 passes)
   std::vector<CycleState> states;
   std::vector<LinearizedMeasurements> lin;  // itasc's linearisation at each state
   std::vector<Eigen::MatrixXd> A;           // A and b of itasc's cycle at each state
@@ -47,6 +50,9 @@ const Fig3& fig3() {
     d.plain_particle = d.plain;
     d.plain_particle.estimator.type = EstimatorOptions::Type::Particle;
     d.plain_particle.estimator.particles = 1000;
+    d.plain_smoother = d.plain;
+    d.plain_smoother.estimator =
+        loadTaskFile(std::string(ITASC_SOURCE_DIR) + "/examples/fig3_plane_barrel_smoother.yaml").task.estimator;
     d.states = recordStates(d.shipped, 2.0, kStates, 1);
     auto c = itascControllerAt(d.plain, d.states[0]);
     Eigen::VectorXd qdot(d.plain.numJoints());
@@ -135,6 +141,31 @@ void BM_itasc_Cycle_particle(benchmark::State& state) {
   sink("BM_itasc_Cycle_particle", sum);
 }
 BENCHMARK(BM_itasc_Cycle_particle);
+
+/// The same cycle with the sliding-window smoother (estimator.type smoother, the example's
+/// window of 50 cycles and 2 Gauss-Newton passes: 2 x 50 slots x 2 loops closed per cycle,
+/// plus the fold-in of the oldest slot; the window is full from the 50th recorded cycle on).
+void BM_itasc_Cycle_smoother(benchmark::State& state) {
+  const Fig3& f = fig3();
+  auto c = itascControllerAt(f.plain_smoother, f.states[0]);
+  Eigen::VectorXd qdot(f.plain_smoother.numJoints());
+  std::size_t i = 0;
+  double sum = 0;
+  for (auto _ : state) {
+    if (i == kStates) {
+      state.PauseTiming();
+      c = itascControllerAt(f.plain_smoother, f.states[0]);
+      i = 0;
+      state.ResumeTiming();
+    }
+    const CycleState& s = f.states[i++];
+    (void)c->step(s.t, s.q, s.z, qdot);
+    sum += qdot[0] + c->estimator()->mean()[0];
+    benchmark::ClobberMemory();
+  }
+  sink("BM_itasc_Cycle_smoother", sum);
+}
+BENCHMARK(BM_itasc_Cycle_smoother);
 
 void BM_peer_Cycle(benchmark::State& state) {
   const Fig3& f = fig3();
