@@ -57,6 +57,10 @@ Eigen::VectorXd Task::trueUncertaintyValues() const {
 std::string startupBatchProblem(const Task& t) {
   if (t.estimator.startup_batch <= 0) return "";
   if (t.estimator.startup_batch_per_cycle < 2) return "startup_batch_per_cycle must be at least 2";
+  if (t.estimator.type == EstimatorOptions::Type::Smoother ||
+      (t.estimator.hand_over && t.estimator.hand_over_to == EstimatorOptions::Type::Smoother))
+    return "not with estimator type smoother: the smoother re-linearises its window itself (a window over the "
+           "first cycles is the start-up batch), and each pass of the batch would empty that window";
   for (const auto& u : t.uncertainty)
     if (u.estimated && (u.model != UncertaintyModel::Constant || t.fadingFactor(u.fading_group) != 1.0))
       return "needs every estimated coordinate constant and without fading; '" + u.name + "' is " +

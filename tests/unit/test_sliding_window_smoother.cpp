@@ -274,9 +274,11 @@ void expectMapOverTheWindow(const MapCase& c) {
         << ref.newest.transpose();
     EXPECT_TRUE(matrixNear(s.covariance(), ref.covariance, 1e-5 * ref.covariance.cwiseAbs().maxCoeff()))
         << "window " << c.window << " cycle " << k << "\nsmoother\n" << s.covariance() << "\nMAP\n" << ref.covariance;
-    if (c.q > 0)  // the smoothed trajectory is the MAP's too
-      for (int j = 0; j < s.size(); ++j)
+    if (c.q > 0) {  // the smoothed trajectory is the MAP's too
+      for (int j = 0; j < s.size(); ++j) {
         EXPECT_TRUE(matrixNear(s.slotEstimate(j), ref.trajectory.segment(j * n, n), 1e-6 * scale)) << "slot " << j;
+      }
+    }
   }
 }
 
@@ -293,6 +295,7 @@ TEST(SlidingWindowSmoother, Fig3WindowOverTheRunEndsAtTheWholeRunMap) {
   TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_no_fading.yaml");
   Task& task = tf.task;
   task.estimator.type = EstimatorOptions::Type::Smoother;
+  task.estimator.startup_batch = 0;  // the example's; refused with the smoother
   task.estimator.window = 450;
   task.estimator.iterations = 2;
   tf.simulation.duration = 0.4;

@@ -121,6 +121,8 @@ const std::vector<BadTask>& goodMessages() {
       {"estimator_fading_period_negative", 40, "estimator.fading_period", {"must be positive, got -1"}},
       {"estimator_startup_batch_with_fading", 43, "estimator.startup_batch",
        {"needs every estimated coordinate constant and without fading; 'h_a' is in a fading group"}},
+      {"estimator_smoother_with_startup_batch", 40, "estimator.startup_batch",
+       {"not with estimator type smoother: the smoother re-linearises its window itself"}},
       {"estimator_startup_batch_negative", 40, "estimator.startup_batch", {"must be from 0 (off) to 1000000 cycles"}},
       {"solver_cholesky_fast_path_not_bool", 40, "solver.cholesky_fast_path", {"expected true or false, got 'sometimes'"}},
       {"estimator_startup_batch_per_cycle_one", 40, "estimator.startup_batch_per_cycle", {"must be from 2 to 1000000 stored cycles"}},
