@@ -123,6 +123,7 @@ itasc_example(fault_unreachable)
 check(fault_unreachable log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
 check(fault_unreachable summary ${CHECKS}/check_summary.py . status_counts.damped>=1 status_counts.task_scaled>=1
       status_counts.joint_limited>=1 status_counts.loop_failed>=1)
+check(fault_unreachable health ${CHECKS}/check_health.py . --never-held --expect-served b --expect-lost a)
 
 # --- issue: a task that keeps working when a loop breaks -----------------------------------
 # The plane's true-spot RMS against the nominal run (the same task with the barrel's path

@@ -2,11 +2,13 @@
 # laser_tracing_known.yaml with an amplitude of 1.2 m in x, far beyond the PUMA's reach
 # from this pose. A priority-2 constraint keeps the laser 0.3 m above the plane.
 # What happens (and is checked by CTest): the arm follows as far as it can while the status
-# reports damping, velocity scaling and joint-position limiting; when the barrel laser's
-# spot is dragged round to the edge of the barrel (alpha^b near -pi/2) its beam misses the
-# surface, that loop has no solution, and the robot holds (status failed, loop_failed,
-# command zero) instead of producing an undefined command. In every cycle the command is
-# finite and within the joint velocity and position limits, and every cycle is logged.
+# reports damping, velocity scaling and joint-position limiting. Stretched towards the
+# unreachable path, the plane laser's beam turns past grazing: feature a's loop has no
+# solution (loop_failed), a leaves the cycle and is steered back (re-acquiring: its beam turned
+# to 60 degrees from the plane's normal) until its path comes back within reach, while the
+# barrel's feature b is served throughout and the robot never holds; `itasc run` warns, naming
+# feature a and its time spans (docs/design.md "When a loop breaks"). In every cycle the command
+# is finite and within the joint velocity and position limits, and every cycle is logged.
 #
 # Based on the paper's laser tracing task with known geometry (section II, III, IV): two lasers on the
 # flange of a PUMA 560 trace two different Lissajous curves, period 8 s, on a plane and on a
