@@ -11,6 +11,7 @@ add_executable(itasc_tests
   unit/test_velocity_solver.cpp
   unit/test_solver_active_rows.cpp
   unit/test_solver_bounds.cpp
+  unit/test_solver_inequalities.cpp
   unit/test_point_to_point.cpp
   unit/test_references.cpp
   unit/test_feature_health.cpp

@@ -2,6 +2,7 @@
 // constraints, measurements (docs/task-file.md).
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "itasc/kinematics/urdf_loader.hpp"
 #include "itasc/task/feature_kind.hpp"
@@ -269,23 +270,63 @@ void parseFeatures(const Node& map, Task& task) {
   }
 }
 
+// bounds: [lo, hi]; an element null (~) or -.inf / .inf for no bound on that side.
+static void parseBounds(const Node& n, double& lo, double& hi) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (!n.isSeq() || n.size() != 2) n.fail("expected [lower, upper] (a list of 2 numbers; null or -.inf/.inf for no bound)");
+  double v[2] = {-kInf, kInf};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Node e = n.at(i);
+    if (e.isNull()) continue;
+    const std::string s = e.isScalar() ? e.toString() : std::string();
+    const bool inf = s == ".inf" || s == "+.inf" || s == ".Inf" || s == ".INF" || s == "+.Inf" || s == "+.INF";
+    const bool minus_inf = s == "-.inf" || s == "-.Inf" || s == "-.INF";
+    if (inf || minus_inf) {
+      if ((i == 0) != minus_inf) e.fail(i == 0 ? "a lower bound may be -.inf, not .inf" : "an upper bound may be .inf, not -.inf");
+      continue;
+    }
+    v[i] = e.toDouble();
+  }
+  if (!(v[0] <= v[1])) n.fail("lower bound " + Node::fmt(v[0]) + " exceeds upper bound " + Node::fmt(v[1]));
+  if (std::isinf(v[0]) && std::isinf(v[1])) n.fail("at least one bound must be finite");
+  lo = v[0];
+  hi = v[1];
+}
+
 void parseConstraints(const Node& list, Task& task) {
   list.requireSeq();
   std::set<std::string> names;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const Node c = list.at(i);
-    c.allowKeys({"name", "output", "trajectory", "gain", "weight", "priority"});
+    c.allowKeys({"name", "output", "trajectory", "gain", "weight", "priority", "bounds", "bounds_gain"});
     Constraint k;
     k.output = parseOutput(c.required("output"), task);
     k.name = c.getString("name", task.outputName(k.output));
     if (!names.insert(k.name).second) c.fail("constraint name '" + k.name + "' is used twice");
-    k.trajectory = parseTrajectory(c.required("trajectory"));
+    const bool bounded = c.has("bounds");
+    if (!bounded || c.has("trajectory")) k.trajectory = parseTrajectory(c.required("trajectory"));
     k.gain = c.nonNegative("gain", 10.0);
     k.weight = c.positive("weight", 1.0);
     const long p = c.has("priority") ? c["priority"].toInt() : 1;
     if (p < 1 || p > 100) c["priority"].fail("must be an integer from 1 (highest) to 100");
     k.priority = static_cast<int>(p);
-    task.constraints.push_back(std::move(k));
+    if (!bounded) {
+      if (c.has("bounds_gain")) c["bounds_gain"].fail("applies to a constraint with 'bounds' only");
+      task.constraints.push_back(std::move(k));
+      continue;
+    }
+    // bounds: [lo, hi], an inequality row (docs/task-file.md "constraints"); beside a
+    // trajectory, a second constraint '<name>_bounds' on the same output and priority.
+    Constraint b = k;
+    b.inequality = true;
+    b.gain = c.positive("bounds_gain", c.has("gain") ? k.gain : 10.0);
+    parseBounds(c["bounds"], b.lower, b.upper);
+    if (c.has("trajectory")) {
+      b.name = k.name + "_bounds";
+      if (!names.insert(b.name).second) c.fail("constraint name '" + b.name + "' is used twice");
+      task.constraints.push_back(std::move(k));
+    }
+    task.constraints.push_back(std::move(b));
   }
 }
 

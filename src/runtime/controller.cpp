@@ -26,13 +26,15 @@ std::shared_ptr<const Task> validated(std::shared_ptr<const Task> task) {
 VelocitySolver makeSolver(const Task& task) {
   std::vector<int> priority;
   std::vector<double> weight;
+  std::vector<std::uint8_t> inequality;
   for (const Constraint& c : task.constraints) {
     priority.push_back(c.priority);
     weight.push_back(c.weight);
+    inequality.push_back(c.inequality ? 1 : 0);
   }
   Eigen::VectorXd vmax(task.numJoints());
   for (int i = 0; i < task.numJoints(); ++i) vmax[i] = task.robot.joints()[static_cast<std::size_t>(i)].limits.velocity;
-  return VelocitySolver(priority, weight, task.joint_weights, vmax, task.solver);
+  return VelocitySolver(priority, weight, task.joint_weights, vmax, task.solver, inequality);
 }
 }  // namespace
 
@@ -138,7 +140,8 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
   if (st.held) {
     qdot.setZero();
   } else {
-    st.solver = solver_.solve(rows_.A(), rows_.b(), rows_.active().data(), qdot_lower_, qdot_upper_, qdot);
+    st.solver = solver_.solve(rows_.A(), rows_.b(), rows_.active().data(), qdot_lower_, qdot_upper_, rows_.rowLower(),
+                              rows_.rowUpper(), qdot);
   }
   safety_.shape(t, dt, transition, st.held, qdot_lower_, qdot_upper_, qdot, st);
   safety_.apply(st);

@@ -45,6 +45,7 @@ FeatureHealth::FeatureHealth(const Task& task) : task_(task) {
     if (c.output.kind != Output::Kind::Feature) continue;
     const std::size_t f = static_cast<std::size_t>(c.output.feature);
     rows_of_[f].push_back(i);
+    if (c.inequality) continue;  // a bound is never the row a recovery output replaces
     // The first row at the feature's highest priority (1 is the highest).
     const int p = primary_row_[f];
     if (p < 0 || c.priority < task_.constraints[static_cast<std::size_t>(p)].priority) primary_row_[f] = i;

@@ -1,6 +1,8 @@
 #include "itasc/runtime/task_rows.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace itasc {
 
@@ -21,6 +23,8 @@ TaskRows::TaskRows(const Task& task) : task_(task) {
   b_.setZero(m);
   y_.setZero(m);
   yd_.setZero(m);
+  row_lo_.setConstant(m, -std::numeric_limits<double>::infinity());
+  row_hi_.setConstant(m, std::numeric_limits<double>::infinity());
 }
 
 bool TaskRows::holdTarget(int row, double value) {
@@ -38,6 +42,7 @@ bool TaskRows::releaseTarget(int row) {
 
 bool TaskRows::setGain(int row, double gain) {
   if (row < 0 || row >= task_.numConstraints() || !(gain >= 0) || !std::isfinite(gain)) return false;
+  if (task_.constraints[static_cast<std::size_t>(row)].inequality && !(gain > 0)) return false;  // a damper needs K > 0
   gain_[static_cast<std::size_t>(row)] = gain;
   return true;
 }
@@ -73,9 +78,10 @@ void TaskRows::outputs(double t, const Eigen::VectorXd& q, const std::vector<Loo
   for (int i = 0; i < task_.numConstraints(); ++i) {
     const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
     double yd_dot = 0;
-    target(i, t, yd_[i], yd_dot);
+    if (!c.inequality) target(i, t, yd_[i], yd_dot);
     y_[i] = c.output.kind == Output::Kind::Feature ? loops[static_cast<std::size_t>(c.output.feature)].chif[c.output.coordinate]
                                                    : q[c.output.joint];
+    if (c.inequality) yd_[i] = std::clamp(y_[i], c.lower, c.upper);
   }
 }
 
@@ -84,7 +90,7 @@ void TaskRows::assemble(double t, const Eigen::VectorXd& q, const std::vector<Lo
   for (int i = 0; i < task_.numConstraints(); ++i) {
     const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
     double yd = 0, yd_dot = 0;
-    target(i, t, yd, yd_dot);
+    if (!c.inequality) target(i, t, yd, yd_dot);
     double bu = 0;
     if (c.output.kind == Output::Kind::Feature) {
       const LoopData& L = loops[static_cast<std::size_t>(c.output.feature)];
@@ -95,6 +101,14 @@ void TaskRows::assemble(double t, const Eigen::VectorXd& q, const std::vector<Lo
       y_[i] = q[c.output.joint];
       A_.row(i).setZero();
       A_(i, c.output.joint) = 1.0;
+    }
+    if (c.inequality) {  // the velocity damper (an infinite bound stays infinite: K > 0)
+      const double K = gain_[static_cast<std::size_t>(i)];
+      yd_[i] = std::clamp(y_[i], c.lower, c.upper);
+      b_[i] = bu;
+      row_lo_[i] = K * (c.lower - y_[i]) + bu;
+      row_hi_[i] = K * (c.upper - y_[i]) + bu;
+      continue;
     }
     yd_[i] = yd;
     b_[i] = yd_dot + gain_[static_cast<std::size_t>(i)] * (yd - y_[i]) + bu;

@@ -67,15 +67,26 @@ const char* toString(SolverStatus s) {
 
 VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vector<double>& weight,
                                const Eigen::VectorXd& joint_weights, const Eigen::VectorXd& velocity_limits,
-                               const SolverOptions& options)
+                               const SolverOptions& options, const std::vector<std::uint8_t>& inequality)
     : opt_(options), n_(static_cast<int>(joint_weights.size())) {
   if (priority.size() != weight.size()) throw std::invalid_argument("VelocitySolver: one weight per row");
+  if (!inequality.empty() && inequality.size() != priority.size())
+    throw std::invalid_argument("VelocitySolver: the inequality mask has one entry per row");
+  auto isIneq = [&](std::size_t i) { return !inequality.empty() && inequality[i] != 0; };
   if (velocity_limits.size() != n_) throw std::invalid_argument("VelocitySolver: one velocity limit per joint");
   rows_ = static_cast<int>(priority.size());
-  std::map<int, std::vector<int>> by_priority;
-  for (std::size_t i = 0; i < priority.size(); ++i) by_priority[priority[i]].push_back(static_cast<int>(i));
-  row_place_.assign(priority.size(), {0, 0});
+  std::map<int, std::vector<int>> by_priority, ineq_by_priority;
+  for (std::size_t i = 0; i < priority.size(); ++i) {
+    by_priority[priority[i]];  // a level for every priority, of equality rows or not
+    (isIneq(i) ? ineq_by_priority : by_priority)[priority[i]].push_back(static_cast<int>(i));
+  }
+  row_place_.assign(priority.size(), {0, -1});
   for (const auto& [p, rows] : by_priority) {
+    for (int r : ineq_by_priority[p]) {
+      row_place_[static_cast<std::size_t>(r)] = {static_cast<int>(levels_.size()), -1};  // no weight
+      ineq_row_.push_back(r);
+    }
+    ineq_end_.push_back(static_cast<int>(ineq_row_.size()));
     for (std::size_t i = 0; i < rows.size(); ++i)
       row_place_[static_cast<std::size_t>(rows[i])] = {static_cast<int>(levels_.size()), static_cast<int>(i)};
     Level L;
@@ -112,8 +123,19 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
   N_.setIdentity(n_, n_);  // stays so with one level (the unbounded solve)
   for (Eigen::VectorXd* v : {&xlo_, &xhi_, &x_prev_, &x1_, &c_, &best_c_, &dw_, &evw_, &tw_}) v->setZero(n_);
   for (Eigen::MatrixXd* M : {&N_prev_, &NW_, &Gw_, &Uw_}) M->setZero(n_, n_);
-  fix_.assign(static_cast<std::size_t>(n_), 0);
+  const int nb = n_ + static_cast<int>(ineq_row_.size());  // bounds: joints and inequality rows
+  fix_.assign(static_cast<std::size_t>(nb), 0);
   best_fix_ = fix_;
+  for (Eigen::VectorXd* v : {&c_, &best_c_, &dw_, &evw_, &tw_}) v->setZero(nb);
+  NW_.setZero(n_, nb);
+  Gw_.setZero(nb, nb);
+  Uw_.setZero(nb, nb);
+  ion_.assign(ineq_row_.size(), 0);
+  seed_.assign(ineq_row_.size(), 0);
+  seed_c_.setZero(static_cast<Eigen::Index>(ineq_row_.size()));
+  C_.setZero(static_cast<Eigen::Index>(ineq_row_.size()), n_);
+  clo_.setZero(static_cast<Eigen::Index>(ineq_row_.size()));
+  chi_.setZero(static_cast<Eigen::Index>(ineq_row_.size()));
 }
 
 template <bool kFull>
@@ -279,6 +301,7 @@ int VelocitySolver::solveLevel(Level& L, int m, int dof, bool first, bool last, 
 bool VelocitySolver::setWeight(int row, double weight) {
   if (row < 0 || row >= rows_ || !(weight > 0) || !std::isfinite(weight)) return false;
   const auto [level, index] = row_place_[static_cast<std::size_t>(row)];
+  if (index < 0) return false;  // an inequality row has no weight
   levels_[static_cast<std::size_t>(level)].sqrt_weight[index] = std::sqrt(weight);
   return true;
 }

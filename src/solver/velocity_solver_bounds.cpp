@@ -27,9 +27,19 @@ void merge(const SolveReport& level, int priority, SolveReport& rep) {
 }
 }  // namespace
 
+bool VelocitySolver::saturated(int id) const {
+  return std::find(fix_.begin(), fix_.begin() + nfix_, id) != fix_.begin() + nfix_;
+}
+
 bool VelocitySolver::withinBounds(const Eigen::VectorXd& x) const {
   for (int i = 0; i < n_; ++i)
     if (x[i] > xhi_[i] + slack(xhi_[i]) || x[i] < xlo_[i] - slack(xlo_[i])) return false;
+  // Inequality rows: a saturated one is at its bound as far as the null space lets it be.
+  for (int g = 0; g < np_; ++g) {
+    if (!ion_[static_cast<std::size_t>(g)] || saturated(n_ + g)) continue;
+    const double v = C_.row(g).dot(x);
+    if (v > chi_[g] + slack(chi_[g]) || v < clo_[g] - slack(clo_[g])) return false;
+  }
   return true;
 }
 
@@ -47,13 +57,17 @@ int VelocitySolver::saturate() {
   auto ev = evw_.head(w);
   auto d = dw_.head(w);
   auto t = tw_.head(w);
+  // A bound's row: e_j^T for a joint, c_g for an inequality (M = C_W N, M^+ = N C_W^T (C_W N C_W^T)^+).
   for (int c = 0; c < w; ++c) {
     const int j = fix_[static_cast<std::size_t>(c)];
-    NW.col(c) = N_prev_.col(j);
-    d[c] = c_[c] - x_prev_[j];
+    if (j < n_) NW.col(c) = N_prev_.col(j);
+    else NW.col(c).noalias() = N_prev_.lazyProduct(C_.row(j - n_).transpose());
+    d[c] = c_[c] - boundValue(j, x_prev_);
   }
-  for (int r = 0; r < w; ++r)
-    for (int c = 0; c < w; ++c) G(r, c) = NW(fix_[static_cast<std::size_t>(r)], c);
+  for (int r = 0; r < w; ++r) {
+    const int j = fix_[static_cast<std::size_t>(r)];
+    for (int c = 0; c < w; ++c) G(r, c) = j < n_ ? NW(j, c) : C_.row(j - n_).dot(NW.col(c));
+  }
   (void)symmetricEigen(G, ev, U);
   // G^+ over the eigenvalues above rounding (a joint the levels above leave no freedom to has
   // N(j, j) = 0: it cannot be set, and its direction is dropped).
@@ -86,31 +100,87 @@ int VelocitySolver::saturate() {
   return rank;
 }
 
+int VelocitySolver::addViolatedSeeds(const Eigen::VectorXd& x) {
+  int added = 0;
+  for (int g = 0; g < np_; ++g) {
+    if (!ion_[static_cast<std::size_t>(g)]) continue;
+    const double v = C_.row(g).dot(x);
+    if (v <= chi_[g] + slack(chi_[g]) && v >= clo_[g] - slack(clo_[g])) continue;
+    if (std::find(seed_.begin(), seed_.begin() + nseed_, n_ + g) != seed_.begin() + nseed_) continue;
+    seed_[static_cast<std::size_t>(nseed_)] = n_ + g;
+    seed_c_[nseed_] = v > chi_[g] ? chi_[g] : clo_[g];
+    ++nseed_;
+    ++added;
+  }
+  return added;
+}
+
 int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool last, SolveReport& rep) {
+  if (np_ == 0) {
+    nseed_ = 0;
+    return attemptLevel(L, m, dof, first, last, rep);
+  }
+  // With inequality rows: where the greedy saturation leaves a row violated, the level is tried
+  // again with the rows it violated saturated first, at the bound each violated (at most
+  // kAttempts tries; an active-set step that only adds). Saturating the rows the state before
+  // the level violates first, from the start, held fewer of them in the reference test.
+  constexpr int kAttempts = 3;
+  x_prev_ = x_;
+  N_prev_ = N_;
+  nseed_ = 0;
+  for (int attempt = 1;; ++attempt) {
+    SolveReport lr = rep;
+    const int taken = attemptLevel(L, m, dof, first, last, lr);
+    if (attempt == kAttempts || addViolatedSeeds(x_) == 0) {
+      rep = lr;
+      return taken;
+    }
+    x_ = x_prev_;
+    N_ = N_prev_;
+  }
+}
+
+int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep) {
   // The state before the level. N is saved lazily: the last level's solve leaves it as it is.
   x_prev_ = x_;
   if (!last) N_prev_ = N_;
   nfix_ = 0;
   int best_nfix = -1, rank0 = -1;
   double best_s = -1.0;
-  for (int pass = 0; pass <= n_; ++pass) {
+  for (; nfix_ < nseed_; ++nfix_) {
+    fix_[static_cast<std::size_t>(nfix_)] = seed_[static_cast<std::size_t>(nfix_)];
+    c_[nfix_] = seed_c_[nfix_];
+  }
+  if (nfix_ > 0 && last) N_prev_ = N_;
+  const bool must = nseed_ > 0 || (np_ > 0 && !withinBounds(x_prev_));
+  // A level of inequality rows only (m = 0) is saturation alone: x(1) = x(0).
+  auto level = [&](bool fst, int d, SolveReport& r) { return m > 0 ? runLevel(L, m, d, fst, last, r) : 0; };
+  for (int pass = 0; pass <= n_ + np_; ++pass) {
     // x(1): the level at full target with the saturated set W of this pass.
     SolveReport trial;
     trial.sigma_min = 1e300;
-    const int rank_w = pass == 0 ? 0 : saturate();  // pass 0: x_ and N_ are the state before
-    const int rank = runLevel(L, m, dof - rank_w, first && nfix_ == 0, last, trial);
+    const int rank_w = pass == 0 && nfix_ == 0 ? 0 : saturate();  // x_ and N_ are the state before
+    const int rank = level(first && nfix_ == 0, dof - rank_w, trial);
 
     if (rank0 < 0) rank0 = rank;
-    if (rank < rank0) break;  // this saturation costs the level rank: take the best found
+    // This saturation costs the level rank: take the best found. Where the state before the
+    // level violates an inequality row (the levels above left it there, or its output is out
+    // of bounds) and no scale has fitted yet, saturate on at the lower rank: the bounds come
+    // before the level's equalities, and standing still would keep the violation.
+    if (rank < rank0 && (best_nfix >= 0 || !must)) break;
+    rank0 = std::min(rank0, rank);
     if (withinBounds(x_)) {   // fits: the level is served in full
+      trial.level_not_achieved |= !saturatedInequalitiesHeld();
       merge(trial, L.priority, rep);
-      rep.saturated += nfix_;
+      countSaturated(rep);
       return rank_w + rank;
     }
     if (pass == 0 && last) N_prev_ = N_;  // unchanged by the last level's solve
     // x(0) = a, the same level with a zero target: beta = x(1) - a.
     x1_ = x_;
-    if (first && nfix_ == 0) {
+    if (m == 0) {
+      // no target: a = x(1)
+    } else if (first && nfix_ == 0) {
       x_.setZero();  // the first level from x = 0 with a zero target: a = 0
     } else {
       L.bsave.head(m) = L.bhat.head(m);
@@ -124,11 +194,11 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
     // and the joint that limits it (critical), with the bound it crosses.
     double s_lo = 0.0, s_hi = 1.0, crit_s = kInf, crit_c = 0.0;
     int crit = -1;
-    for (int i = 0; i < n_; ++i) {
-      if (std::find(fix_.begin(), fix_.begin() + nfix_, i) != fix_.begin() + nfix_) continue;
+    for (int i = 0; i < n_ + np_; ++i) {
+      if (!boundCounts(i) || saturated(i)) continue;
       // Exact bounds; a joint on its bound to rounding (one the levels above saturated) reads
       // as on it, not beyond.
-      const double a = x_[i], beta = x1_[i] - a, lo = xlo_[i], hi = xhi_[i];
+      const double a = boundValue(i, x_), beta = boundValue(i, x1_) - a, lo = boundLower(i), hi = boundUpper(i);
       const bool below_hi = a <= hi + slack(hi), above_lo = a >= lo - slack(lo);
       double up = kInf, dn = -kInf, cross = 0.0;  // feasible s: [dn, up]
       if (std::abs(beta) <= 1e-12 * std::max(1.0, std::abs(a))) {
@@ -145,7 +215,11 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
       }
       s_hi = std::min(s_hi, up);
       s_lo = std::max(s_lo, dn);
-      if (up < 1.0 && up < crit_s) crit_s = up, crit = i, crit_c = cross;
+      // An inequality row violated at s = 0 that no s in [0, 1] brings back: the most critical,
+      // saturated at the bound it violates.
+      double key = up;
+      if (i >= n_ && (!below_hi || !above_lo) && (dn > 1.0 || up < 0.0)) key = -kInf, cross = below_hi ? lo : hi;
+      if (key < 1.0 && key < crit_s) crit_s = key, crit = i, crit_c = cross;
     }
     if (s_lo <= s_hi && s_hi > best_s) {
       best_s = s_hi;
@@ -177,24 +251,75 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
   }
   SolveReport fin;
   fin.sigma_min = 1e300;
-  const int rank = runLevel(L, m, dof - rank_w, first && nfix_ == 0, last, fin);
-  if (s < 1.0) {
+  const int rank = level(first && nfix_ == 0, dof - rank_w, fin);
+  if (m == 0) {
+    // inequality rows only: they could not all be held (the level stands still)
+    fin.level_not_achieved = !feasible;
+  } else if (s < 1.0) {
     fin.level_not_achieved = true;  // served at s b^, not b^
     rep.scaled = true;
     rep.scale = std::min(rep.scale, s);
     if (rep.scaled_level == 0) rep.scaled_level = L.priority;
   }
+  fin.level_not_achieved |= !saturatedInequalitiesHeld();
   merge(fin, L.priority, rep);
-  rep.saturated += nfix_;
+  countSaturated(rep);
   return rank_w + rank;
+}
+
+void VelocitySolver::countSaturated(SolveReport& rep) const {
+  for (int c = 0; c < nfix_; ++c) (fix_[static_cast<std::size_t>(c)] < n_ ? rep.saturated : rep.inequalities_active) += 1;
+}
+
+bool VelocitySolver::saturatedInequalitiesHeld() const {
+  // A saturation the null space cannot carry leaves its row short of the bound.
+  for (int c = 0; c < nfix_; ++c) {
+    const int id = fix_[static_cast<std::size_t>(c)];
+    if (id < n_) continue;
+    const double v = boundValue(id, x_);
+    if (v > boundUpper(id) + 1e-9 * std::max(1.0, std::abs(v)) || v < boundLower(id) - 1e-9 * std::max(1.0, std::abs(v)))
+      return false;
+  }
+  return true;
 }
 
 SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
                                   const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, Eigen::VectorXd& qdot) {
+  return solveBounded(A, b, active, lower, upper, nullptr, nullptr, qdot);
+}
+
+SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                                  const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                                  const Eigen::VectorXd& row_lower, const Eigen::VectorXd& row_upper,
+                                  Eigen::VectorXd& qdot) {
+  return solveBounded(A, b, active, lower, upper, &row_lower, &row_upper, qdot);
+}
+
+SolveReport VelocitySolver::solveBounded(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                                         const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                                         const Eigen::VectorXd* row_lower, const Eigen::VectorXd* row_upper,
+                                         Eigen::VectorXd& qdot) {
   SolveReport rep;
   rep.sigma_min = 1e300;
   bool ok = A.rows() == rows_ && A.cols() == n_ && b.size() == rows_ && qdot.size() == n_ && lower.size() == n_ &&
-            upper.size() == n_ && A.allFinite() && b.allFinite();
+            upper.size() == n_ && A.allFinite();
+  // b is read for the equality rows only (an inequality row's entry may be anything).
+  for (int k = 0; ok && k < numLevels(); ++k)
+    for (int r : levels_[static_cast<std::size_t>(k)].rows) ok = ok && std::isfinite(b[r]);
+  if (row_lower && (row_lower->size() != rows_ || !row_upper || row_upper->size() != rows_)) ok = false;
+  for (std::size_t g = 0; ok && g < ineq_row_.size(); ++g) {
+    const int row = ineq_row_[g];
+    const Eigen::Index gi = static_cast<Eigen::Index>(g);
+    ion_[g] = 0;
+    if (!row_lower || (active && !active[row])) continue;
+    const double lo = (*row_lower)[row], hi = (*row_upper)[row];
+    ok = lo <= hi && lo < kInf && hi > -kInf;  // false for NaN too
+    if (!ok || (lo == -kInf && hi == kInf)) continue;
+    ion_[g] = 1;
+    clo_[gi] = lo;
+    chi_[gi] = hi;
+    C_.row(gi) = A.row(row).cwiseProduct(inv_sqrt_wq_.transpose());
+  }
   for (int i = 0; ok && i < n_; ++i) {
     const double lo = std::max(lower[i], -vmax_[i]), hi = std::min(upper[i], vmax_[i]);
     ok = lo <= hi;  // false for NaN too
@@ -214,7 +339,11 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
   for (std::size_t k = 0; k < levels_.size(); ++k) {
     Level& L = levels_[k];
     const int m = packLevel(L, A, b, active);
-    if (m == 0) continue;
+    const int g0 = k == 0 ? 0 : ineq_end_[k - 1];
+    np_ = ineq_end_[k];
+    bool own = false;  // the level has inequality rows of its own that count
+    for (int g = g0; g < np_; ++g) own = own || ion_[static_cast<std::size_t>(g)];
+    if (m == 0 && !own) continue;
     const bool last = k + 1 == levels_.size();
     const int taken = solveLevelBounded(L, m, dof, first, last, rep);
     first = false;
@@ -223,10 +352,18 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
   // Rounding, or a saturation the null space could not carry: clip, and say so if it mattered
   // (without a saturation or a scale, every level passed withinBounds: x is in the box to
   // rounding, and is left as the unbounded solve computed it).
-  for (int i = 0; (rep.saturated > 0 || rep.scaled) && i < n_; ++i) {
+  for (int i = 0; (rep.saturated > 0 || rep.inequalities_active > 0 || rep.scaled) && i < n_; ++i) {
     const double c = std::clamp(x_[i], xlo_[i], xhi_[i]);
     if (std::abs(c - x_[i]) > slack(c)) rep.clipped = true;
     x_[i] = c;
+  }
+  // The inequality rows at a bound (saturated, or reached by a task scale).
+  rep.inequalities_active = 0;
+  for (std::size_t g = 0; g < ineq_row_.size(); ++g) {
+    if (!ion_[g]) continue;
+    const Eigen::Index gi = static_cast<Eigen::Index>(g);
+    const double v = C_.row(gi).dot(x_), tol = 1e-9 * std::max(1.0, std::abs(v));
+    rep.inequalities_active += v >= chi_[gi] - tol || v <= clo_[gi] + tol;
   }
   qdot = inv_sqrt_wq_.cwiseProduct(x_);
   if (!qdot.allFinite()) {

@@ -152,6 +152,9 @@ std::optional<TaskProblem> taskProblem(const Task& t) {
     if (!(c.weight > 0) || !std::isfinite(c.weight)) return problem(at("constraints", i) + ".weight", "must be positive");
     if (!(c.gain >= 0) || !std::isfinite(c.gain)) return problem(at("constraints", i) + ".gain", "must not be negative");
     if (c.priority < 1) return problem(at("constraints", i) + ".priority", "must be at least 1");
+    if (c.inequality && (!(c.lower <= c.upper) || (std::isinf(c.lower) && c.lower > 0) || (std::isinf(c.upper) && c.upper < 0)))
+      return problem(at("constraints", i) + ".bounds", "needs lower <= upper");
+    if (c.inequality && !(c.gain > 0)) return problem(at("constraints", i) + ".gain", "a bound's damper gain must be positive");
   }
   for (std::size_t i = 0; i < t.measurements.size(); ++i) {
     const Measurement& m = t.measurements[i];

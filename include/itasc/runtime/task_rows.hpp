@@ -57,6 +57,12 @@ class TaskRows {
   const Eigen::VectorXd& b() const { return b_; }
   const Eigen::VectorXd& y() const { return y_; }
   const Eigen::VectorXd& yd() const { return yd_; }
+  /// Row bounds of the inequality rows (Constraint::inequality): the velocity damper
+  /// K (lower - y) + (B chiudot)_i <= A_i qdot <= K (upper - y) + (B chiudot)_i; -+inf for an
+  /// equality row and for a side without a bound. For an inequality row, yd() is y clamped
+  /// to [lower, upper] (yd - y: the violation) and b() is unused.
+  const Eigen::VectorXd& rowLower() const { return row_lo_; }
+  const Eigen::VectorXd& rowUpper() const { return row_hi_; }
 
  private:
   const Task& task_;
@@ -68,7 +74,7 @@ class TaskRows {
   std::vector<double> rejoin_offset_, rejoin_from_, rejoin_time_;  // per row; offset 0: none
   std::vector<std::uint8_t> held_;
   Eigen::MatrixXd A_;
-  Eigen::VectorXd b_, y_, yd_;
+  Eigen::VectorXd b_, y_, yd_, row_lo_, row_hi_;
 };
 
 }  // namespace itasc

@@ -62,6 +62,21 @@
 // (SolveReport::scale, scaled_level), not traded against the levels below. Where no bound is
 // reached, the result is that of the unbounded solve, bit for bit. At most n + 1 passes per
 // level, each one or two level solves; nothing allocates.
+//
+// Inequality rows (output bounds; the constructor's `inequality` mask, the bounded solve's
+// row_lower, row_upper): row i asks row_lower_i <= A_i qdot <= row_upper_i instead of
+// A_i qdot = b_i (the Controller's rows are the velocity damper of an output's bounds,
+// TaskRows::rowLower). They join SNS as general bounds (Flacco & De Luca's SNS with task-space
+// constraints; docs/design.md 11d): at the level of their priority and at every level below,
+// the set of bounds is the joint box plus the inequality rows c_g x in [l_g, u_g] of the levels
+// so far; a violated one is saturated like a joint, at the bound it crosses, by a motion in the
+// null space of the levels above (x~ = x_{k-1} + M^+ (c_W - C_W x_{k-1}), M = C_W N_{k-1},
+// Nbar = N_{k-1} - M^+ M; a joint's row is e_j^T), the critical one first, the level's
+// equality rows scaled where the bounds cannot let them be served. An inequality so ranks
+// above the equalities of its own level, binds every lower level (an active one stays at its
+// bound through Nbar, an inactive one is checked as a bound), and never changes a higher
+// level's rows. A level with inequality rows only is saturation alone. The unbounded solve
+// ignores inequality rows. SolveReport::inequalities_active counts those held at a bound.
 
 #include <cstdint>
 #include <vector>
@@ -87,6 +102,7 @@ struct SolveReport {
   double scale = 1.0;           ///< the common factor applied to qdot (bounded solve: smallest task scale)
   int scaled_level = 0;         ///< bounded solve: priority of the first level scaled below 1 (0: none)
   int saturated = 0;            ///< bounded solve: joints held at a bound
+  int inequalities_active = 0;  ///< bounded solve: inequality rows held at a bound
   /// bounded solve: some bound could not be met by saturation (rank-deficient null space) and
   /// qdot was clipped into the bounds after the solve: priorities may be broken in this cycle.
   bool clipped = false;
@@ -103,7 +119,7 @@ class VelocitySolver {
   /// velocity limits per joint (> 0, or +inf). Allocates all workspaces.
   VelocitySolver(const std::vector<int>& priority, const std::vector<double>& weight,
                  const Eigen::VectorXd& joint_weights, const Eigen::VectorXd& velocity_limits,
-                 const SolverOptions& options);
+                 const SolverOptions& options, const std::vector<std::uint8_t>& inequality = {});
 
   /// Solves for qdot (size n). A is m x n, b is m. No allocation, no exceptions.
   [[nodiscard]] SolveReport solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::VectorXd& qdot);
@@ -117,6 +133,15 @@ class VelocitySolver {
   /// after that), else Failed with qdot zero. `active` as above (nullptr: every row).
   [[nodiscard]] SolveReport solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
                                   const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, Eigen::VectorXd& qdot);
+  /// The bounded solve with inequality rows: row_lower[i] <= A_i qdot <= row_upper[i] for the
+  /// rows the constructor's `inequality` marks (m entries each, read for those rows only; +-inf
+  /// for a side without a bound; NaN or lower > upper: Failed). b is not read for them.
+  [[nodiscard]] SolveReport solve(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                                  const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                                  const Eigen::VectorXd& row_lower, const Eigen::VectorXd& row_upper,
+                                  Eigen::VectorXd& qdot);
+  /// Number of inequality rows.
+  int numInequalities() const { return static_cast<int>(ineq_row_.size()); }
 
   /// Sets the constraint weight of row `row` (> 0, finite) for the solves that follow: the same
   /// as a solver built with it. Between solves; no allocation; false (and nothing changed) for
@@ -164,11 +189,32 @@ class VelocitySolver {
   /// The bounded solve's level (SNS); returns the freedom it takes: its rank plus the rank of
   /// its saturations.
   int solveLevelBounded(Level& L, int m, int dof, bool first, bool last, SolveReport& rep);
+  /// One SNS pass over the level from x_, N_, with the seeds saturated first.
+  int attemptLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep);
+  /// The counted inequality rows x violates, not seeds yet, join the seeds; returns how many.
+  int addViolatedSeeds(const Eigen::VectorXd& x);
   /// x_ = x~, N_ = Nbar for the saturated set fix_/c_ (first nfix_) from x_prev_, N_prev_;
   /// returns the rank of N_prev_(W, W).
   int saturate();
-  /// True if x lies within [xlo_, xhi_] (to rounding).
+  /// True if x lies within [xlo_, xhi_] and the counted inequality rows not saturated (to rounding).
   bool withinBounds(const Eigen::VectorXd& x) const;
+  /// Bound `id` of the bounded solve: joint id < n, else inequality id - n: its row's value at
+  /// x, its interval, whether it counts in this level.
+  double boundValue(int id, const Eigen::VectorXd& x) const {
+    return id < n_ ? x[id] : C_.row(id - n_).dot(x);
+  }
+  double boundLower(int id) const { return id < n_ ? xlo_[id] : clo_[id - n_]; }
+  double boundUpper(int id) const { return id < n_ ? xhi_[id] : chi_[id - n_]; }
+  bool boundCounts(int id) const { return id < n_ || ion_[static_cast<std::size_t>(id - n_)] != 0; }
+  bool saturated(int id) const;
+  /// The saturated set fix_ (first nfix_) into rep.saturated and rep.inequalities_active.
+  void countSaturated(SolveReport& rep) const;
+  /// True if every saturated inequality row is at (or within) its bound at x_.
+  bool saturatedInequalitiesHeld() const;
+  /// The bounded solve, with row bounds or without (nullptr).
+  SolveReport solveBounded(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                           const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd* row_lower,
+                           const Eigen::VectorXd* row_upper, Eigen::VectorXd& qdot);
 
   std::vector<Level> levels_;
   std::vector<std::pair<int, int>> row_place_;  // row -> (level, index within it)
@@ -180,6 +226,15 @@ class VelocitySolver {
   Eigen::VectorXd sqrt_wq_, xlo_, xhi_, x_prev_, x1_, c_, best_c_, dw_, evw_, tw_;
   Eigen::MatrixXd N_prev_, NW_, Gw_, Uw_;
   std::vector<int> fix_, best_fix_;
+  // Inequality rows, ordered by level: g -> row of A; per level k, the inequalities of the
+  // levels up to k are g < ineq_end_[k]; their rows C = A_i W_q^-1/2 and bounds of this solve,
+  // whether each counts (active, some finite bound), and np_ = the prefix of the current level.
+  std::vector<int> ineq_row_, ineq_end_;
+  std::vector<std::uint8_t> ion_;
+  Eigen::MatrixXd C_;
+  Eigen::VectorXd clo_, chi_, seed_c_;
+  std::vector<int> seed_;  // inequality bounds saturated first in a level (ids n + g), nseed_ of them
+  int np_ = 0, nseed_ = 0;
   int nfix_ = 0;
   bool n_modified_ = false;  // N_ differs from I after a one-level bounded solve (a saturation)
   SolverOptions opt_;

@@ -4,6 +4,7 @@
 // options of the algorithms that run it. Built from a YAML task file (io/task_file.hpp) or
 // directly through this API; `validateTask` checks a hand-built one.
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,13 @@ struct Constraint {
   double gain = 10.0;   ///< K_p (1/s)
   double weight = 1.0;  ///< constraint weight W_y within its priority level (> 0)
   int priority = 1;     ///< 1 is the highest; level k acts in the null space of levels < k
+  /// An inequality (task file: `bounds` on an output): lower <= y <= upper instead of y = y_d,
+  /// held by the velocity damper K (lower - y) <= ydot <= K (upper - y), K = `gain` (> 0); an
+  /// infinite bound for a one-sided one. It ranks above the equalities of its priority level
+  /// and binds every level below (VelocitySolver, the bounded solve). `trajectory` is unused.
+  bool inequality = false;
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
 };
 
 /// The watchdog's action on a measurement that stopped arriving: only the estimator misses it
