@@ -78,7 +78,8 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
   }
   for (const auto& m : t.measurements) h += ",z_" + m.name;
   for (const auto& u : t.uncertainty) h += ",est_" + u.name + ",sigma_" + u.name + ",true_" + u.name;
-  h += ",nees,task_scale,saturated,health,held";
+  for (const auto& c : t.constraints) has_bounds_ = has_bounds_ || c.inequality;
+  h += has_bounds_ ? ",nees,task_scale,saturated,bounds_active,health,held" : ",nees,task_scale,saturated,health,held";
   for (const auto& f : t.features) h += ",health_" + f.name;
   h += "\n";
   if (file_) out_ << h;
@@ -109,6 +110,7 @@ void RunLog::record(const StepRecord& r) {
   ++health_[static_cast<int>(r.status.health)];
   damped_ += r.status.solver.damped;
   scaled_ += r.status.solver.scaled;
+  inequality_active_ += r.status.solver.inequalities_active > 0;
   level_not_achieved_ += r.status.solver.level_not_achieved;
   loop_degraded_ += r.status.worst_loop == LoopStatus::NearSingular || r.status.worst_loop == LoopStatus::NotConverged;
   loop_failed_ += isFailure(r.status.worst_loop);
@@ -257,6 +259,7 @@ void RunLog::record(const StepRecord& r) {
   // it held at a bound.
   put(r.status.solver.scaled ? r.status.solver.scale : 1.0);
   put(static_cast<double>(r.status.solver.saturated));
+  if (has_bounds_) put(static_cast<double>(r.status.solver.inequalities_active));
   line_.push_back(',');
   line_.push_back(static_cast<char>('0' + static_cast<int>(r.status.health)));
   if (values_) values_->push_back(static_cast<double>(r.status.health));
@@ -310,6 +313,7 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
                         {"loop_degraded", loop_degraded_}, {"loop_failed", loop_failed_},
                         {"invalid_input", invalid_input_}, {"watchdog", watchdog_}, {"joint_limited", joint_limited_},
                         {"held", held_}, {"ramping", ramping_}};
+  if (has_bounds_) j["status_counts"]["inequality_active"] = inequality_active_;
   // Per feature: cycles in each state, and every span it was not served (docs/design.md "When
   // a loop breaks"); an open span ends at the run's end.
   json feats = json::object();

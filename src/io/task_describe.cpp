@@ -143,9 +143,15 @@ std::string describeTask(const TaskFile& tf) {
     o << "\n";
   }
   o << "constraints:\n";
-  for (const auto& c : t.constraints)
+  for (const auto& c : t.constraints) {
+    if (c.inequality) {  // an output's bounds: the velocity damper K (lo - y) <= ydot <= K (hi - y)
+      o << "  " << c.name << ": " << fmt("%.6g", c.lower) << " <= " << t.outputName(c.output) << " <= " << fmt("%.6g", c.upper)
+        << " (velocity damper, gain " << fmt("%.6g", c.gain) << " 1/s), priority " << c.priority << "\n";
+      continue;
+    }
     o << "  " << c.name << ": " << t.outputName(c.output) << " = " << c.trajectory.describe() << ", gain "
       << fmt("%.6g", c.gain) << " 1/s, weight " << fmt("%.6g", c.weight) << ", priority " << c.priority << "\n";
+  }
   o << "measurements:\n";
   for (const auto& m : t.measurements)
     o << "  " << m.name << ": " << t.features[static_cast<std::size_t>(m.feature)].name << "."

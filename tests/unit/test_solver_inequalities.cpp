@@ -130,7 +130,7 @@ TEST(SolverInequalities, AgainstTheLexicographicOptimumByEnumeration) {
     violated += problem_violation;
     if (problem_violation) {
       EXPECT_EQ(r.status, SolverStatus::Degraded) << "trial " << trial << ": an inequality not held, not reported";
-      EXPECT_TRUE(r.level_not_achieved) << "trial " << trial;
+      EXPECT_TRUE(r.level_not_achieved) << "trial " << trial << "\n" << describe(q);
       continue;  // the greedy saturation missed a feasible point: counted, not compared
     }
     VelocitySolver free_solver = makeSolver(p, undamped());

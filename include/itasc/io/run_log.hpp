@@ -8,7 +8,8 @@
 //    chif_<feature>_<coordinate>; per laser feature spot_<f>_x|y|z (world position of the
 //    true spot, by ray casting) and spotsurf_<f>_<c1>|<c2> (its coordinates on the true
 //    surface); z_<measurement>; est_<u>, sigma_<u>, true_<u> per uncertainty coordinate;
-//    nees; task_scale; saturated; health (0 ok, 1 degraded, 2 failed); held (1: the robot
+//    nees; task_scale; saturated; bounds_active (tasks with output bounds only: the inequality
+//    rows held at a bound); health (0 ok, 1 degraded, 2 failed); held (1: the robot
 //    holds, a controlled stop); health_<feature> per feature (ok, degraded, dropped,
 //    re-acquiring, held: FeatureHealth).
 //  * summary.json: tracking errors, status counts, estimation results, step-time statistics.
@@ -111,6 +112,8 @@ class RunLog {
   std::vector<std::string> warnings_;
   std::uint64_t unobservable_ = 0;
   long health_[3] = {0, 0, 0};
+  long inequality_active_ = 0;  // cycles with an output inequality at a bound (tasks with bounds)
+  bool has_bounds_ = false;
   long damped_ = 0, scaled_ = 0, level_not_achieved_ = 0, loop_degraded_ = 0, loop_failed_ = 0;
   long watchdog_ = 0, joint_limited_ = 0, est_lockouts_ = 0, est_used_ = 0, est_skipped_ = 0, est_gated_ = 0, est_rejected_ = 0, invalid_input_ = 0, nan_in_log_ = 0;
   long est_spread_reductions_ = 0, est_sigma_failed_ = 0;  // UKF only

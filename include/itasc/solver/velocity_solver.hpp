@@ -75,7 +75,11 @@
 // equality rows scaled where the bounds cannot let them be served. An inequality so ranks
 // above the equalities of its own level, binds every lower level (an active one stays at its
 // bound through Nbar, an inactive one is checked as a bound), and never changes a higher
-// level's rows. A level with inequality rows only is saturation alone. The unbounded solve
+// level's rows. A row violated at s = 0 that no s in [0, 1] fixes is the most critical; where
+// the state before the level violates a row, the rank stop waits until some s fits; where the
+// level still leaves a row violated, it is tried again with those rows saturated first (at
+// most 3 tries; SNS never releases a saturation, so this is not the lexicographic optimum:
+// docs/design.md 11d has the measured gap). A level with inequality rows only is saturation alone. The unbounded solve
 // ignores inequality rows. SolveReport::inequalities_active counts those held at a bound.
 
 #include <cstdint>
