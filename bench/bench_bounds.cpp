@@ -3,6 +3,9 @@
 // velocity component (priority 2), under 14 joint bounds (lower and upper per joint); /0 the
 // bounds are never reached, /1 they are reached in most problems (a +-0.4 rad/s box against
 // 0.5 m/s targets). BM_itasc_SolveUnbounded: the same problems by the unbounded solve.
+// BM_itasc_SolveBoundedInequalities/{0,1}: the same, plus two output inequalities at priority 1
+// (the flange's angular velocity about x and y, rows 4 and 5: |omega_x|, |omega_y| <= 0.1 rad/s
+// for /1, 1e3 for /0, never reached), beside the same joint box.
 #include <random>
 
 #include "bench_util.hpp"
@@ -15,8 +18,8 @@ namespace {
 constexpr int kProblems = 256;
 
 struct BoundedProblems {
-  std::vector<Eigen::MatrixXd> A;
-  std::vector<Eigen::VectorXd> b;
+  std::vector<Eigen::MatrixXd> A, A6;  // A6: A plus the two inequality rows
+  std::vector<Eigen::VectorXd> b, b6;
   Eigen::VectorXd tight, wide;
 };
 
@@ -38,7 +41,15 @@ const BoundedProblems& problems() {
       Eigen::VectorXd b(4);
       for (int i = 0; i < 4; ++i) b[i] = 0.5 * g(rng);
       out.A.push_back(A);
+      Eigen::MatrixXd A6(6, robot.numJoints());
+      A6.topRows(4) = A;
+      A6.row(4) = J.row(3);
+      A6.row(5) = J.row(4);
+      out.A6.push_back(A6);
       out.b.push_back(b);
+      Eigen::VectorXd b6 = Eigen::VectorXd::Zero(6);
+      b6.head(4) = b;
+      out.b6.push_back(b6);
     }
     out.tight = Eigen::VectorXd::Constant(robot.numJoints(), 0.4);
     out.wide = Eigen::VectorXd::Constant(robot.numJoints(), 1e3);
@@ -76,6 +87,36 @@ void BM_itasc_SolveBounded(benchmark::State& state) {
   sink("BM_itasc_SolveBounded", sum);
 }
 BENCHMARK(BM_itasc_SolveBounded)->Arg(0)->Arg(1);
+
+void BM_itasc_SolveBoundedInequalities(benchmark::State& state) {
+  const BoundedProblems& p = problems();
+  const int n = static_cast<int>(p.tight.size());
+  VelocitySolver s({1, 1, 1, 2, 1, 1}, {1, 1, 1, 1, 1, 1}, Eigen::VectorXd::Ones(n), Eigen::VectorXd::Constant(n, 1e300),
+                   SolverOptions{}, {0, 0, 0, 0, 1, 1});
+  const Eigen::VectorXd& box = state.range(0) ? p.tight : p.wide;
+  const Eigen::VectorXd lower = -box;
+  const double w = state.range(0) ? 0.1 : 1e3;
+  Eigen::VectorXd rhi = Eigen::VectorXd::Constant(6, w), rlo = -rhi;
+  Eigen::VectorXd qdot(box.size());
+  std::size_t i = 0;
+  double sum = 0;
+  long saturating = 0, scaled = 0, active = 0, solves = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % kProblems;
+    const SolveReport r = s.solve(p.A6[k], p.b6[k], nullptr, lower, box, rlo, rhi, qdot);
+    saturating += r.saturated > 0;
+    scaled += r.scaled;
+    active += r.inequalities_active > 0;
+    ++solves;
+    sum += qdot[0];
+    benchmark::ClobberMemory();
+  }
+  state.counters["saturating"] = static_cast<double>(saturating) / static_cast<double>(solves);
+  state.counters["scaled"] = static_cast<double>(scaled) / static_cast<double>(solves);
+  state.counters["ineq_active"] = static_cast<double>(active) / static_cast<double>(solves);
+  sink("BM_itasc_SolveBoundedInequalities", sum);
+}
+BENCHMARK(BM_itasc_SolveBoundedInequalities)->Arg(0)->Arg(1);
 
 void BM_itasc_SolveUnbounded(benchmark::State& state) {
   const BoundedProblems& p = problems();

@@ -131,6 +131,12 @@ check(joint_limits bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DI
       --after 1 --served xa,ya,xb,alphab --max-error 2e-5)
 check(joint_limits summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.joint_limited>=1000
       status_counts.task_scaled==0)
+# --- issue: real robots (output inequalities: a bounded laser distance) -------------------
+itasc_example(laser_distance_bounded)
+check(laser_distance_bounded output_bounds ${CHECKS}/check_output_bounds.py . --output za_bounds --lower 0.27 --upper 0.32
+      --tol 1e-5 --require-active --after 1 --served xa,ya,xb,alphab --max-error 2e-5)
+check(laser_distance_bounded summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.inequality_active>=1000
+      status_counts.task_scaled>=1000)
 itasc_example(joint_limits_slow)
 check(joint_limits_slow bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DIR}/models/puma560_narrow_joint4.urdf
       --velocity-factor 0.12 --require-scaled)
