@@ -77,6 +77,7 @@ bool FeatureHealth::targetInView(const LoopSet& loops, const TaskRows& rows, int
   const LoopData& L = loops.loop(f);
   target_ = L.chif;
   for (int i : rows_of_[static_cast<std::size_t>(f)]) {
+    if (task_.constraints[static_cast<std::size_t>(i)].inequality) continue;  // a bound has no target
     double yd = 0, yd_dot = 0;
     rows.desired(i, t, yd, yd_dot);
     target_[task_.constraints[static_cast<std::size_t>(i)].output.coordinate] = yd;
@@ -136,6 +137,7 @@ void FeatureHealth::update(double t, const LoopSet& loops, TaskRows& rows, const
         closed_since_[k] = kNaN;
         // From where the spot is back to the path, over rejoin_time.
         for (int i : rows_of_[k]) {
+          if (task_.constraints[static_cast<std::size_t>(i)].inequality) continue;  // a bound has no path
           double yd = 0, yd_dot = 0;
           rows.desired(i, t, yd, yd_dot);
           rows.rejoin(i, t, yd - loops.loop(f).chif[task_.constraints[static_cast<std::size_t>(i)].output.coordinate],
