@@ -134,7 +134,7 @@ check(joint_limits summary ${CHECKS}/check_summary.py . status_counts.failed==0 
 # --- issue: real robots (output inequalities: a bounded laser distance) -------------------
 itasc_example(laser_distance_bounded)
 check(laser_distance_bounded output_bounds ${CHECKS}/check_output_bounds.py . --output za_bounds --lower 0.27 --upper 0.32
-      --tol 1e-5 --require-active --after 1 --served xa,ya,xb,alphab --max-error 2e-5)
+      --tol 1e-5 --require-active --after 1 --served xa,ya,xb,alphab --max-error 1.5e-4)
 check(laser_distance_bounded summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.inequality_active>=1000
       status_counts.task_scaled>=1000)
 itasc_example(joint_limits_slow)

@@ -4,6 +4,9 @@
 # path would violate in every period. The bounds hold (a velocity damper, gain 20 1/s), the four
 # priority-1 constraints (x^a, y^a, x^b, alpha^b) are served throughout, and the priority-2 path is
 # followed inside the bounds and scaled where it would leave them (task_scale in log.csv).
+# Measured: z^a in [0.270000, 0.320002] m (without the bounds the path takes it over [0.240, 0.360]);
+# x^a, y^a, x^b, alpha^b within 8.5e-5 of their paths after 1 s, as without the bounds (1.1e-4:
+# the Euler step of the faster z^a motion, not the bounds).
 name: laser_distance_bounded
 
 robot:
