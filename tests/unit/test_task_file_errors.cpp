@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -327,6 +328,42 @@ TEST(BadTaskFiles, MissingTaskFileIsNamedWithoutALine) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()), path + ": cannot open the file");
   }
+}
+
+// bounds: one-sided with null or .inf, and beside a trajectory (two constraints: the equality
+// and '<name>_bounds'); the bounds-only constraint's gain is its damper's.
+TEST(TaskFile, BoundsOneSidedAndBesideATrajectory) {
+  std::ifstream in(fixturePath("bounds_lower_above_upper"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::string dir = sourceDir() + "/tests/data/bad_tasks";
+  auto with = [&](const std::string& bounds) {
+    std::string t = text;
+    t.replace(t.find("bounds: [0.8, 0.2]"), std::string("bounds: [0.8, 0.2]").size(), bounds);
+    return parseTaskFile(t, "bounds.yaml", dir).task;
+  };
+  Task t = with("bounds: [null, 0.32]");
+  ASSERT_EQ(t.numConstraints(), 2);
+  EXPECT_TRUE(t.constraints[1].inequality);
+  EXPECT_TRUE(std::isinf(t.constraints[1].lower) && t.constraints[1].lower < 0);
+  EXPECT_DOUBLE_EQ(t.constraints[1].upper, 0.32);
+  EXPECT_DOUBLE_EQ(t.constraints[1].gain, 10.0);
+  t = with("bounds: [0.27, .inf]\n    gain: 5");
+  EXPECT_DOUBLE_EQ(t.constraints[1].lower, 0.27);
+  EXPECT_TRUE(std::isinf(t.constraints[1].upper) && t.constraints[1].upper > 0);
+  EXPECT_DOUBLE_EQ(t.constraints[1].gain, 5.0);
+  t = with("bounds: [0.27, 0.32]\n    bounds_gain: 30\n    trajectory: 0.3");
+  ASSERT_EQ(t.numConstraints(), 3);
+  EXPECT_FALSE(t.constraints[1].inequality);
+  EXPECT_EQ(t.constraints[1].name, "za");
+  EXPECT_TRUE(t.constraints[2].inequality);
+  EXPECT_EQ(t.constraints[2].name, "za_bounds");
+  EXPECT_EQ(t.constraints[2].priority, t.constraints[1].priority);
+  EXPECT_DOUBLE_EQ(t.constraints[2].gain, 30.0);
+  EXPECT_THROW(with("bounds: [~, .inf]"), ConfigError);      // no finite bound
+  EXPECT_THROW(with("bounds: [.inf, 0.3]"), ConfigError);    // a lower bound of +inf
+  EXPECT_THROW(with("bounds: [0.2, 0.3]\n    bounds_gain: -1"), ConfigError);
 }
 
 TEST(TaskFile, TheLaserTracingExampleLoads) {
