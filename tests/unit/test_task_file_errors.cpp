@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -101,6 +102,11 @@ const std::vector<BadTask>& goodMessages() {
       {"priority_zero", 38, "constraints[1].priority", {"must be an integer from 1 (highest) to 100"}},
       {"negative_weight", 34, "constraints[0].weight", {"must be positive, got -1"}},
       {"duplicate_constraint_name", 35, "constraints[1]", {"constraint name 'xa' is used twice"}},
+      {"bounds_lower_above_upper", 37, "constraints[1].bounds", {"lower bound 0.8 exceeds upper bound 0.2"}},
+      {"bounds_unknown_output", 36, "constraints[1].output", {"unknown feature 'c'"}},
+      {"bounds_not_a_number", 37, "constraints[1].bounds[1]", {"expected a number, got 'far'"}},
+      {"bounds_wrong_length", 37, "constraints[1].bounds", {"expected [lower, upper]"}},
+      {"bounds_gain_zero", 38, "constraints[1].bounds_gain", {"must be positive, got 0"}},
       {"both_angle_forms", 14, "uncertainty[1]", {"give 'value' or 'value_deg', not both"}},
       {"estimated_without_sigma", 13, "uncertainty[0]", {"an estimated coordinate needs 'sigma'"}},
       {"not_a_bool", 13, "uncertainty[0].estimated", {"expected true or false, got 'maybe'"}},
@@ -330,6 +336,42 @@ TEST(BadTaskFiles, MissingTaskFileIsNamedWithoutALine) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()), path + ": cannot open the file");
   }
+}
+
+// bounds: one-sided with null or .inf, and beside a trajectory (two constraints: the equality
+// and '<name>_bounds'); the bounds-only constraint's gain is its damper's.
+TEST(TaskFile, BoundsOneSidedAndBesideATrajectory) {
+  std::ifstream in(fixturePath("bounds_lower_above_upper"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::string dir = sourceDir() + "/tests/data/bad_tasks";
+  auto with = [&](const std::string& bounds) {
+    std::string t = text;
+    t.replace(t.find("bounds: [0.8, 0.2]"), std::string("bounds: [0.8, 0.2]").size(), bounds);
+    return parseTaskFile(t, "bounds.yaml", dir).task;
+  };
+  Task t = with("bounds: [null, 0.32]");
+  ASSERT_EQ(t.numConstraints(), 2);
+  EXPECT_TRUE(t.constraints[1].inequality);
+  EXPECT_TRUE(std::isinf(t.constraints[1].lower) && t.constraints[1].lower < 0);
+  EXPECT_DOUBLE_EQ(t.constraints[1].upper, 0.32);
+  EXPECT_DOUBLE_EQ(t.constraints[1].gain, 10.0);
+  t = with("bounds: [0.27, .inf]\n    gain: 5");
+  EXPECT_DOUBLE_EQ(t.constraints[1].lower, 0.27);
+  EXPECT_TRUE(std::isinf(t.constraints[1].upper) && t.constraints[1].upper > 0);
+  EXPECT_DOUBLE_EQ(t.constraints[1].gain, 5.0);
+  t = with("bounds: [0.27, 0.32]\n    bounds_gain: 30\n    trajectory: 0.3");
+  ASSERT_EQ(t.numConstraints(), 3);
+  EXPECT_FALSE(t.constraints[1].inequality);
+  EXPECT_EQ(t.constraints[1].name, "za");
+  EXPECT_TRUE(t.constraints[2].inequality);
+  EXPECT_EQ(t.constraints[2].name, "za_bounds");
+  EXPECT_EQ(t.constraints[2].priority, t.constraints[1].priority);
+  EXPECT_DOUBLE_EQ(t.constraints[2].gain, 30.0);
+  EXPECT_THROW(with("bounds: [~, .inf]"), ConfigError);      // no finite bound
+  EXPECT_THROW(with("bounds: [.inf, 0.3]"), ConfigError);    // a lower bound of +inf
+  EXPECT_THROW(with("bounds: [0.2, 0.3]\n    bounds_gain: -1"), ConfigError);
 }
 
 TEST(TaskFile, TheLaserTracingExampleLoads) {
