@@ -106,10 +106,14 @@ TEST(Study, SameSeedGivesTheSameInitialEstimateForEveryEstimator) {
 TEST(Study, BadEstimatorConfigurationsNameTheOption) {
   auto load = [](const std::string& c) { return errorOf([&] { (void)loadTaskFileWithEstimator(fig3(), c); }); };
   EXPECT_NE(load("kalman").find("--estimators kalman: "), std::string::npos) << load("kalman");
-  EXPECT_NE(load("kalman").find("unknown estimator type 'kalman' (ekf, ukf, particle, multi_hypothesis)"), std::string::npos);
+  EXPECT_NE(load("kalman").find("unknown estimator type 'kalman' (ekf, ukf, particle, multi_hypothesis, smoother)"), std::string::npos);
   EXPECT_NE(load("ekf+ukf").find("a hand-over starts from estimator type particle or multi_hypothesis"), std::string::npos)
       << load("ekf+ukf");
-  EXPECT_NE(load("particle+smoother").find("unknown estimator 'smoother' to hand over to"), std::string::npos);
+  EXPECT_NE(load("particle+kalman").find("unknown estimator 'kalman' to hand over to"), std::string::npos)
+      << load("particle+kalman");
+  // The smoother as a hand-over's second stage is a configuration.
+  EXPECT_EQ(loadTaskFileWithEstimator(fig3(), "particle+smoother").task.estimator.hand_over_to,
+            EstimatorOptions::Type::Smoother);
   EXPECT_NE(load("particle+ekf+ukf").find("at most one hand-over"), std::string::npos);
   EXPECT_NE(load("particle+").find("--estimators particle+: "), std::string::npos);
   // A key of the file's type that the new type does not take is refused, not dropped.
