@@ -2,6 +2,7 @@
 #include <stdexcept>
 
 #include "itasc/estimation/estimator.hpp"
+#include "itasc/estimation/gaussian_prior.hpp"
 #include "itasc/solver/cholesky.hpp"
 #include "itasc/solver/symmetric_eigen.hpp"
 
@@ -13,11 +14,7 @@ ExtendedKalmanFilter::ExtendedKalmanFilter(const Eigen::VectorXd& mean, const Ei
                                            const EstimatorOptions& options)
     : opt_(options) {
   const Eigen::Index n = mean.size();
-  if (covariance.rows() != n || covariance.cols() != n || fading_factor.size() != n || process_noise.size() != n)
-    throw std::invalid_argument("ExtendedKalmanFilter: sizes of mean, covariance, fading and noise differ");
-  if (!(fading_factor.array() >= 1.0).all()) throw std::invalid_argument("fading factors must be >= 1");
-  if (!(opt_.fading_period > 0)) throw std::invalid_argument("fading_period must be positive");
-  if (!(opt_.gate > 0)) throw std::invalid_argument("gate must be positive");
+  checkGaussianPrior("ExtendedKalmanFilter", mean, covariance, fading_factor, process_noise, opt_);
   consecutive_gated_.assign(static_cast<std::size_t>(std::max(max_measurements, 0)), 0);
   if (opt_.lockout < 1) throw std::invalid_argument("lockout must be at least 1");
   fading_ = fading_factor;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "itasc/estimation/gaussian_prior.hpp"
 #include "itasc/solver/cholesky.hpp"
 
 namespace itasc {
@@ -13,11 +14,7 @@ SlidingWindowSmoother::SlidingWindowSmoother(const Eigen::VectorXd& mean, const 
                                              const EstimatorOptions& options)
     : opt_(options) {
   const Eigen::Index n = mean.size();
-  if (covariance.rows() != n || covariance.cols() != n || fading_factor.size() != n || process_noise.size() != n)
-    throw std::invalid_argument("SlidingWindowSmoother: sizes of mean, covariance, fading and noise differ");
-  if (!(fading_factor.array() >= 1.0).all()) throw std::invalid_argument("fading factors must be >= 1");
-  if (!(opt_.fading_period > 0)) throw std::invalid_argument("fading_period must be positive");
-  if (!(opt_.gate > 0)) throw std::invalid_argument("gate must be positive");
+  checkGaussianPrior("SlidingWindowSmoother", mean, covariance, fading_factor, process_noise, opt_);
   if (opt_.window < 1) throw std::invalid_argument("window must be at least 1 cycle");
   if (opt_.iterations < 1) throw std::invalid_argument("iterations must be at least 1");
   if (max_measurements < 0) throw std::invalid_argument("max_measurements must not be negative");

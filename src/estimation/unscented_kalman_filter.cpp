@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "itasc/estimation/gaussian_prior.hpp"
 #include "itasc/solver/cholesky.hpp"
 
 namespace itasc {
@@ -14,11 +15,7 @@ UnscentedKalmanFilter::UnscentedKalmanFilter(const Eigen::VectorXd& mean, const 
     : opt_(options) {
   const Eigen::Index n = mean.size();
   if (n < 1 || n > 64) throw std::invalid_argument("UnscentedKalmanFilter: from 1 to 64 estimated coordinates");
-  if (covariance.rows() != n || covariance.cols() != n || fading_factor.size() != n || process_noise.size() != n)
-    throw std::invalid_argument("UnscentedKalmanFilter: sizes of mean, covariance, fading and noise differ");
-  if (!(fading_factor.array() >= 1.0).all()) throw std::invalid_argument("fading factors must be >= 1");
-  if (!(opt_.fading_period > 0)) throw std::invalid_argument("fading_period must be positive");
-  if (!(opt_.gate > 0)) throw std::invalid_argument("gate must be positive");
+  checkGaussianPrior("UnscentedKalmanFilter", mean, covariance, fading_factor, process_noise, opt_);
   if (opt_.lockout < 1) throw std::invalid_argument("lockout must be at least 1");
   if (!(opt_.ukf_alpha > 0 && opt_.ukf_alpha <= 1)) throw std::invalid_argument("ukf_alpha must be in (0, 1]");
   if (!(opt_.ukf_beta >= 0) || !std::isfinite(opt_.ukf_beta)) throw std::invalid_argument("ukf_beta must be >= 0");
