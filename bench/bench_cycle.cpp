@@ -71,16 +71,17 @@ const Fig3& fig3() {
   return f;
 }
 
-void BM_itasc_Cycle(benchmark::State& state) {
-  const Fig3& f = fig3();
-  auto c = itascControllerAt(f.plain, f.states[0]);
-  Eigen::VectorXd qdot(f.plain.numJoints());
+/// The recorded fig3 cycles stepped through a Controller of `task` (restarted from the first
+/// recorded state, outside the timing, after the last one).
+void runCycles(benchmark::State& state, const Fig3& f, const Task& task, const char* name) {
+  auto c = itascControllerAt(task, f.states[0]);
+  Eigen::VectorXd qdot(task.numJoints());
   std::size_t i = 0;
   double sum = 0;
   for (auto _ : state) {
     if (i == kStates) {
       state.PauseTiming();
-      c = itascControllerAt(f.plain, f.states[0]);
+      c = itascControllerAt(task, f.states[0]);
       i = 0;
       state.ResumeTiming();
     }
@@ -89,7 +90,12 @@ void BM_itasc_Cycle(benchmark::State& state) {
     sum += qdot[0] + c->estimator()->mean()[0];
     benchmark::ClobberMemory();
   }
-  sink("BM_itasc_Cycle", sum);
+  sink(name, sum);
+}
+
+void BM_itasc_Cycle(benchmark::State& state) {
+  const Fig3& f = fig3();
+  runCycles(state, f, f.plain, "BM_itasc_Cycle");
 }
 BENCHMARK(BM_itasc_Cycle);
 
@@ -97,23 +103,7 @@ BENCHMARK(BM_itasc_Cycle);
 /// 2n = 10 evaluations of the readings through both loops besides the mean's).
 void BM_itasc_Cycle_ukf(benchmark::State& state) {
   const Fig3& f = fig3();
-  auto c = itascControllerAt(f.plain_ukf, f.states[0]);
-  Eigen::VectorXd qdot(f.plain_ukf.numJoints());
-  std::size_t i = 0;
-  double sum = 0;
-  for (auto _ : state) {
-    if (i == kStates) {
-      state.PauseTiming();
-      c = itascControllerAt(f.plain_ukf, f.states[0]);
-      i = 0;
-      state.ResumeTiming();
-    }
-    const CycleState& s = f.states[i++];
-    (void)c->step(s.t, s.q, s.z, qdot);
-    sum += qdot[0] + c->estimator()->mean()[0];
-    benchmark::ClobberMemory();
-  }
-  sink("BM_itasc_Cycle_ukf", sum);
+  runCycles(state, f, f.plain_ukf, "BM_itasc_Cycle_ukf");
 }
 BENCHMARK(BM_itasc_Cycle_ukf);
 
@@ -122,23 +112,7 @@ BENCHMARK(BM_itasc_Cycle_ukf);
 /// its particles drawn from the recorded estimate's mean and covariance at each restart.
 void BM_itasc_Cycle_particle(benchmark::State& state) {
   const Fig3& f = fig3();
-  auto c = itascControllerAt(f.plain_particle, f.states[0]);
-  Eigen::VectorXd qdot(f.plain_particle.numJoints());
-  std::size_t i = 0;
-  double sum = 0;
-  for (auto _ : state) {
-    if (i == kStates) {
-      state.PauseTiming();
-      c = itascControllerAt(f.plain_particle, f.states[0]);
-      i = 0;
-      state.ResumeTiming();
-    }
-    const CycleState& s = f.states[i++];
-    (void)c->step(s.t, s.q, s.z, qdot);
-    sum += qdot[0] + c->estimator()->mean()[0];
-    benchmark::ClobberMemory();
-  }
-  sink("BM_itasc_Cycle_particle", sum);
+  runCycles(state, f, f.plain_particle, "BM_itasc_Cycle_particle");
 }
 BENCHMARK(BM_itasc_Cycle_particle);
 
@@ -147,23 +121,7 @@ BENCHMARK(BM_itasc_Cycle_particle);
 /// plus the fold-in of the oldest slot; the window is full from the 50th recorded cycle on).
 void BM_itasc_Cycle_smoother(benchmark::State& state) {
   const Fig3& f = fig3();
-  auto c = itascControllerAt(f.plain_smoother, f.states[0]);
-  Eigen::VectorXd qdot(f.plain_smoother.numJoints());
-  std::size_t i = 0;
-  double sum = 0;
-  for (auto _ : state) {
-    if (i == kStates) {
-      state.PauseTiming();
-      c = itascControllerAt(f.plain_smoother, f.states[0]);
-      i = 0;
-      state.ResumeTiming();
-    }
-    const CycleState& s = f.states[i++];
-    (void)c->step(s.t, s.q, s.z, qdot);
-    sum += qdot[0] + c->estimator()->mean()[0];
-    benchmark::ClobberMemory();
-  }
-  sink("BM_itasc_Cycle_smoother", sum);
+  runCycles(state, f, f.plain_smoother, "BM_itasc_Cycle_smoother");
 }
 BENCHMARK(BM_itasc_Cycle_smoother);
 
@@ -193,23 +151,7 @@ BENCHMARK(BM_peer_Cycle);
 /// fig3 as shipped (fading, second-order terms when due, iterated update): no peer does this.
 void BM_itasc_CycleAsShipped(benchmark::State& state) {
   const Fig3& f = fig3();
-  auto c = itascControllerAt(f.shipped.task, f.states[0]);
-  Eigen::VectorXd qdot(f.plain.numJoints());
-  std::size_t i = 0;
-  double sum = 0;
-  for (auto _ : state) {
-    if (i == kStates) {
-      state.PauseTiming();
-      c = itascControllerAt(f.shipped.task, f.states[0]);
-      i = 0;
-      state.ResumeTiming();
-    }
-    const CycleState& s = f.states[i++];
-    (void)c->step(s.t, s.q, s.z, qdot);
-    sum += qdot[0] + c->estimator()->mean()[0];
-    benchmark::ClobberMemory();
-  }
-  sink("BM_itasc_CycleAsShipped", sum);
+  runCycles(state, f, f.shipped.task, "BM_itasc_CycleAsShipped");
 }
 BENCHMARK(BM_itasc_CycleAsShipped);
 
