@@ -61,6 +61,11 @@ function start() {
   renderer.setSize(window.innerWidth, window.innerHeight);
   renderer.setClearColor(0xf4f5f7);
   document.body.appendChild(renderer.domElement);
+  // A lost WebGL context (a GPU process that restarts, a driver reset) is restored by the browser;
+  // three.js re-creates its GPU state on restore, and the scene is drawn again at once.
+  let contextLosses = 0;
+  renderer.domElement.addEventListener('webglcontextlost', () => { ++contextLosses; });
+  renderer.domElement.addEventListener('webglcontextrestored', () => render());
   const scene = new THREE.Scene();
   const camera = new THREE.PerspectiveCamera(40, window.innerWidth / window.innerHeight, 0.01, 100);
   camera.up.set(0, 0, 1);
@@ -482,6 +487,18 @@ function start() {
         bits.push(on);
       }
       return { count, bits: bits.join('') };
+    },
+    get contextLosses() { return contextLosses; },
+    contextLost: () => renderer.getContext().isContextLost(),
+    /** Loses the WebGL context and lets the browser restore it (WEBGL_lose_context): resolves once
+     *  the scene was drawn again, with the grey-level variance of the restored canvas. */
+    loseAndRestoreContext() {
+      return new Promise((resolve) => {
+        const canvas = renderer.domElement;
+        canvas.addEventListener('webglcontextlost', () => setTimeout(() => renderer.forceContextRestore(), 0), { once: true });
+        canvas.addEventListener('webglcontextrestored', () => setTimeout(() => resolve(window.itascView.pixelVariance()), 0), { once: true });
+        renderer.forceContextLoss();
+      });
     },
     layers: Object.keys(layers),
     setLayer(name, on) { layers[name].visible = on; ui.syncLayers(); render(); },

@@ -4,7 +4,8 @@
 // RUN_DIR holds view.html and view_frames.csv. Checks: the first frame within 2 s of the load
 // (median of 5 loads; --no-truth: one load, the time reported, not checked);
 // screenshots at t = 0 and t = 8 s into OUT_DIR (not blank: grey-level variance above a
-// threshold; the robot's pixels differ between them); no console errors; no request but
+// threshold; the robot's pixels differ between them); the canvas drawn again after a lost and
+// restored WebGL context, and no other context lost; no console errors; no request but
 // file:, data:, blob:; the link poses of the page (urdf-loader) at 5 logged times equal those
 // of itasc (view_frames.csv, link_*) to 1e-9. Exit 0 pass, 1 fail, 77 skipped (no chromium).
 import fs from 'node:fs';
@@ -32,7 +33,10 @@ const t0 = Date.now();
 const browser = await puppeteer.launch({
   executablePath: exe,
   headless: true,
-  args: ['--use-gl=swiftshader', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--no-sandbox',
+  // WebGL on SwiftShader through ANGLE; the compositor in software. (The older `--use-gl=swiftshader`
+  // makes chromium 156's GPU process exit at start and restart under the page, which loses the
+  // page's WebGL context about one load in ten: blank screenshots.)
+  args: ['--use-gl=angle', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-gpu-compositing', '--no-sandbox',
          '--disable-dev-shm-usage', '--no-first-run', '--no-default-browser-check', '--disable-background-networking',
          '--disable-component-update', '--disable-sync'],
   defaultViewport: { width: 1280, height: 800 },
@@ -71,6 +75,8 @@ try {
   check(v.hasTruth === !noTruth, `truth ${v.hasTruth ? 'drawn' : 'absent'} (surfaces: ${JSON.stringify(v.surfaces)})`);
 
   const shot = async (t, name) => {
+    // A context lost under the page (the browser restores it, the page redraws): wait for it.
+    await page.waitForFunction('!window.itascView.contextLost()', { timeout: 10000 });
     const at = await page.evaluate((t) => window.itascView.setTime(t), t);
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => r())));
     const file = path.join(outDir, name);
@@ -118,6 +124,11 @@ try {
   }
   check(compared === 5 * links.length && worst <= 1e-9,
         `link poses of the page = itasc's at 5 times, ${compared} poses of ${links.length} links: max |difference| ${worst.toExponential(2)} (at most 1e-9)`);
+  // The page survives a lost WebGL context: the browser restores it and the scene is drawn again.
+  const restored = await page.evaluate(() => window.itascView.loseAndRestoreContext());
+  check(restored > 100, `after a lost and restored WebGL context the canvas is drawn again: grey-level variance ${restored.toFixed(0)} (> 100)`);
+  const losses = await page.evaluate(() => window.itascView.contextLosses);
+  check(losses === 1, `WebGL contexts lost: ${losses} (1: the forced one)`);
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ': ' + consoleErrors.join(' | ') : ''}`);
   check(requests.length === 0, `no request but file:, data:, blob:${requests.length ? ': ' + requests.join(' ') : ''}`);
 } catch (e) {
