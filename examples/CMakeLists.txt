@@ -127,10 +127,8 @@ check(fault_unreachable health ${CHECKS}/check_health.py . --never-held --expect
 
 # --- issue: a task that keeps working when a loop breaks -----------------------------------
 # The plane's true-spot RMS against the nominal run (the same task with the barrel's path
-# inside the silhouette): within 10%, or within 1 um where the faster motion of this run's
-# barrel path alone raises the integration error of the 1 ms Euler step (measured: 1.66 and
-# 5.02 um against 1.25 and 4.36 um; 12% above nominal even while b is served: the issue's
-# closing note).
+# inside the silhouette): within 10% (measured: 1.295 and 4.450 um against 1.247 and 4.359 um;
+# the iiwa: 1.322 and 4.502 against 1.235 and 4.471; docs/design.md "When a loop breaks").
 itasc_example(laser_leaves_barrel)
 check(laser_leaves_barrel health ${CHECKS}/check_health.py . --never-held --expect-served a
       --feature b --path-coord alpha --constraint alphab --reacquire-within 0.5
@@ -138,6 +136,14 @@ check(laser_leaves_barrel health ${CHECKS}/check_health.py . --never-held --expe
       --max-qdot-step 0.02)
 set_property(TEST example.laser_leaves_barrel.health APPEND PROPERTY FIXTURES_REQUIRED laser_tracing_known)
 check(laser_leaves_barrel log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
+# The same on the 7-DOF arm, against laser_tracing_iiwa (its header says what differs).
+itasc_example(laser_leaves_barrel_iiwa)
+check(laser_leaves_barrel_iiwa health ${CHECKS}/check_health.py . --never-held --expect-served a
+      --feature b --path-coord alpha --constraint alphab --reacquire-within 0.5
+      --nominal ${PROJECT_BINARY_DIR}/examples/laser_tracing_iiwa --plane-constraints xa,ya --rms-within 0.10
+      --max-qdot-step 0.02)
+set_property(TEST example.laser_leaves_barrel_iiwa.health APPEND PROPERTY FIXTURES_REQUIRED laser_tracing_iiwa)
+check(laser_leaves_barrel_iiwa log ${CHECKS}/check_log.py . --rows 16001 --urdf ${PROJECT_SOURCE_DIR}/models/iiwa7.urdf)
 itasc_example(fault_wrong_estimate)
 check(fault_wrong_estimate health ${CHECKS}/check_health.py . --max-held-s 0.5)
 check(fault_wrong_estimate summary ${CHECKS}/check_summary.py . estimate_recoveries.count>=1)

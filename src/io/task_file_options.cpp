@@ -153,9 +153,10 @@ void parseEstimator(const Node& e, Task& task) {
 
 void parseRuntime(const Node& r, const Task& task, RuntimeOptions& o) {
   r.allowKeys({"watchdog_timeout", "limit_joint_positions", "joint_limit_margin", "required", "transition_time",
-               "reacquire_time", "rejoin_time"});
+               "reacquire_time", "rejoin_time", "rejoin_speed"});
   o.transition_time = r.positive("transition_time", o.transition_time);
   o.rejoin_time = r.positive("rejoin_time", o.rejoin_time);
+  o.rejoin_speed = r.positive("rejoin_speed", o.rejoin_speed);
   o.reacquire_time = r.nonNegative("reacquire_time", o.reacquire_time);
   if (r.has("required")) {
     const Node list = r["required"];

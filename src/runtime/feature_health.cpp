@@ -1,5 +1,6 @@
 #include "itasc/runtime/feature_health.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -108,7 +109,10 @@ void FeatureHealth::update(double t, const LoopSet& loops, TaskRows& rows, const
     const std::size_t k = static_cast<std::size_t>(f);
     const VirtualKinematicChain& fe = task_.features[k];
     const LoopStatus s = loops.status(f);
-    const bool closed_now = closed(loops, f);
+    // Closed near a singularity where the recovery output applies: lost too (the header).
+    const bool grazing = (s == LoopStatus::NearSingular || s == LoopStatus::NotConverged) && primary_row_[k] >= 0 &&
+                         fe.kind->recovery(fe, loops.loop(f).X_W_O1, loops.loop(f).X_W_O2, probe_);
+    const bool closed_now = closed(loops, f) && !grazing;
     const FeatureState served = s == LoopStatus::Converged && !timeout_degrade_[k] ? FeatureState::Ok : FeatureState::Degraded;
     FeatureState& st = state_[k];
     if (isServed(st)) {
@@ -136,14 +140,23 @@ void FeatureHealth::update(double t, const LoopSet& loops, TaskRows& rows, const
         st = served;
         cause_[k] = LossCause::None;
         closed_since_[k] = kNaN;
-        // From where the spot is back to the path, over rejoin_time.
-        for (int i : rows_of_[k]) {
-          if (task_.constraints[static_cast<std::size_t>(i)].inequality) continue;  // a bound has no path
+        // From where the spot is back to the path: over rejoin_time at least, and at most at
+        // rejoin_speed along the surface at the quintic's peak (15/8 of its mean speed). L: the
+        // spot's distance from its target on the surface (the coordinates with a surface scale).
+        auto offset = [&](int i) {
           double yd = 0, yd_dot = 0;
           rows.desired(i, t, yd, yd_dot);
-          rows.rejoin(i, t, yd - loops.loop(f).chif[task_.constraints[static_cast<std::size_t>(i)].output.coordinate],
-                      task_.runtime.rejoin_time);
+          return yd - loops.loop(f).chif[task_.constraints[static_cast<std::size_t>(i)].output.coordinate];
+        };
+        double L2 = 0;
+        for (int i : rows_of_[k]) {
+          if (task_.constraints[static_cast<std::size_t>(i)].inequality) continue;  // a bound has no path
+          const double d = offset(i) * fe.kind->surfaceScale(fe, task_.constraints[static_cast<std::size_t>(i)].output.coordinate);
+          if (std::isfinite(d)) L2 += d * d;
         }
+        const double T = std::max(task_.runtime.rejoin_time, 1.875 * std::sqrt(L2) / task_.runtime.rejoin_speed);
+        for (int i : rows_of_[k])
+          if (!task_.constraints[static_cast<std::size_t>(i)].inequality) rows.rejoin(i, t, offset(i), T);
       }
     } else {
       closed_since_[k] = kNaN;

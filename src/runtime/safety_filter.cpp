@@ -24,6 +24,7 @@ SafetyFilter::SafetyFilter(const Task& task, bool watch_readings)
   if (task_.joint_weights.size() == n) inv_sqrt_w_ = task_.joint_weights.cwiseSqrt().cwiseInverse();
   blend_.setZero(n);
   r_.setZero(static_cast<Eigen::Index>(m));
+  c0_.setZero(static_cast<Eigen::Index>(m));
   vmax_.resize(n);
   for (int i = 0; i < n; ++i)
     vmax_[i] = task_.robot.joints()[static_cast<std::size_t>(i)].limits.velocity * task_.solver.velocity_limit_factor;
@@ -39,9 +40,9 @@ const std::uint8_t* SafetyFilter::watch(double t, CycleStatus& st) {
   return timed_out_.data();
 }
 
-bool SafetyFilter::projectOffset(const Eigen::MatrixXd& A) {
-  // In the coordinates qdot = W^-1/2 v the weighted projector is the plain one: with
-  // A~ = A_s W^-1/2, delta_s = delta - W^-1/2 A~^T (A~ A~^T + eps I)^-1 A~ W^1/2 delta.
+bool SafetyFilter::factorSteady(const Eigen::MatrixXd& A) {
+  // In the coordinates qdot = W^-1/2 v the weighted correction is the plain one, with
+  // A~ = A_s W^-1/2 (zero rows where not steady) and its Gram G = A~ A~^T + eps I.
   bool any = false;
   for (Eigen::Index i = 0; i < As_.rows(); ++i) {
     const bool on = steady_[static_cast<std::size_t>(i)];
@@ -56,14 +57,34 @@ bool SafetyFilter::projectOffset(const Eigen::MatrixXd& A) {
   G_.diagonal().array() += 1e-10;
   for (Eigen::Index i = 0; i < G_.rows(); ++i)
     if (!steady_[static_cast<std::size_t>(i)]) G_(i, i) = 1.0;  // a decoupled unit row
-  if (!choleskyInPlace(G_)) return false;
+  return choleskyInPlace(G_);
+}
+
+void SafetyFilter::mismatchAtSwitch(double dt) {
+  // c0 = A_s delta, and the joint velocity that carries it, W^-1 A_s^T G^-1 c0: its decay time
+  // is the longest any joint needs at its acceleration limit (one cycle at least, the ramp's at
+  // most), so that removing it accelerates no joint beyond its limit.
   blend_ = delta_.cwiseQuotient(inv_sqrt_w_);  // W^1/2 delta
+  c0_.noalias() = As_ * blend_;
+  r_ = c0_;
+  G_.triangularView<Eigen::Lower>().solveInPlace(r_);
+  G_.triangularView<Eigen::Lower>().transpose().solveInPlace(r_);
+  blend_.noalias() = As_.transpose() * r_;
+  double T = dt;
+  for (Eigen::Index i = 0; i < blend_.size(); ++i)
+    T = std::max(T, std::abs(blend_[i] * inv_sqrt_w_[i]) / acceleration(static_cast<int>(i)));
+  mismatch_time_ = std::min(T, ramp_time_);
+}
+
+void SafetyFilter::correctOffset(double rho) {
+  // delta_s = delta - W^-1/2 A~^T G^-1 (A~ W^1/2 delta - rho c0): A_s delta_s = rho c0.
+  blend_ = delta_.cwiseQuotient(inv_sqrt_w_);
   r_.noalias() = As_ * blend_;
+  r_.noalias() -= rho * c0_;
   G_.triangularView<Eigen::Lower>().solveInPlace(r_);
   G_.triangularView<Eigen::Lower>().transpose().solveInPlace(r_);
   blend_.noalias() -= As_.transpose() * r_;
   blend_ = blend_.cwiseProduct(inv_sqrt_w_);
-  return true;
 }
 
 void SafetyFilter::shape(double t, double dt, bool transition, bool hold, const Eigen::VectorXd& lower,
@@ -80,18 +101,32 @@ void SafetyFilter::shape(double t, double dt, bool transition, bool hold, const 
     ramp_time_ = std::max(T, dt);
     ramp_from_ = t - dt;  // the last cycle: the first step is already dt / T of delta
     ramping_ = delta_.cwiseAbs().maxCoeff() > 0;
+    c0_.setZero();
   }
+  ramp_weight_ = mismatch_weight_ = 0.0;
   if (ramping_) {
     const double w = 1.0 - (t - ramp_from_) / ramp_time_;
     if (w > 0) {
-      if (projectOffset(A))
+      // The switch sets c0 (project_: its factorisation succeeded); a later cycle whose
+      // factorisation fails (a non-finite A) falls back to the plain offset.
+      const bool projected = (transition || project_) && factorSteady(A);
+      if (transition) {
+        project_ = projected;
+        if (projected) mismatchAtSwitch(dt);
+      }
+      if (projected) {
+        mismatch_weight_ = std::max(0.0, 1.0 - (t - ramp_from_) / mismatch_time_);
+        correctOffset(mismatch_weight_ / w);
         qdot.noalias() += w * blend_;
-      else
+      } else {
         qdot.noalias() += w * delta_;
+      }
+      ramp_weight_ = w;
       qdot = qdot.cwiseMin(upper).cwiseMin(vmax_).cwiseMax(lower).cwiseMax(-vmax_);
       st.ramping = true;
     } else {
       ramping_ = false;
+      c0_.setZero();
     }
   }
   qdot_last_ = qdot;

@@ -111,6 +111,8 @@ std::optional<TaskProblem> taskProblem(const Task& t) {
                                                   num(t.runtime.transition_time));
   if (!(t.runtime.rejoin_time > 0) || !std::isfinite(t.runtime.rejoin_time))
     return problem("runtime.rejoin_time", "must be positive and finite (s)");
+  if (!(t.runtime.rejoin_speed > 0) || !std::isfinite(t.runtime.rejoin_speed))
+    return problem("runtime.rejoin_speed", "must be positive and finite (m/s)");
   if (!(t.runtime.reacquire_time >= 0) || !std::isfinite(t.runtime.reacquire_time))
     return problem("runtime.reacquire_time", "must be >= 0 and finite (s)");
   for (std::size_t i = 0; i < t.runtime.required.size(); ++i) {

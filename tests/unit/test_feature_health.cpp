@@ -163,20 +163,24 @@ TEST(FeatureHealth, APathThatLeavesTheBarrelDropsOnlyItsFeatureAndReacquiresIt) 
   q += 1e-3 * qdot;
   last = qdot;
   // The plane's rows (feature a's), which its level meets exactly: the ramp of b's transitions
-  // leaves them alone (SafetyFilter: the blend in their null space), A_a qdot = b_a.
+  // leaves them to their own solve but for their mismatch at the switch, which decays with its
+  // own weight (SafetyFilter): A_a qdot = b_a + w_c c0_a.
   std::vector<int> rows_a;
   for (int i = 0; i < tf.task.numConstraints(); ++i)
     if (const Output& o = tf.task.constraints[static_cast<std::size_t>(i)].output; o.kind == Output::Kind::Feature && o.feature == fa)
       rows_a.push_back(i);
   ASSERT_EQ(rows_a.size(), 2u);
   int ramping = 0;
-  double worst_a = 0;
+  double worst_a = 0, worst_c0 = 0;
   AllocationGuard guard;
   for (int k = 1; k <= 16000; ++k) {
     const CycleStatus st = c.step(k * 1e-3, q, qdot);
     if (st.ramping) {
       ++ramping;
-      for (int i : rows_a) worst_a = std::max(worst_a, std::abs(c.A().row(i).dot(qdot) - c.b()[i]));
+      const double w = c.safety().mismatchWeight();
+      const Eigen::VectorXd& c0 = c.safety().rampMismatch();
+      for (int i : rows_a) worst_a = std::max(worst_a, std::abs(c.A().row(i).dot(qdot) - c.b()[i] - w * c0[i]));
+      for (int i : rows_a) worst_c0 = std::max(worst_c0, std::abs(c0[i]));
     }
     EXPECT_FALSE(st.held);
     EXPECT_TRUE(qdot.allFinite());
@@ -198,6 +202,79 @@ TEST(FeatureHealth, APathThatLeavesTheBarrelDropsOnlyItsFeatureAndReacquiresIt) 
   EXPECT_LT(worst_step, 0.05) << "rad/s in one cycle";
   EXPECT_GT(ramping, 100);
   EXPECT_LT(worst_a, 1e-8) << "m/s: the plane's rows during the ramps";
+  std::printf("plane rows during the ramps: largest mismatch at a switch |c0| %.3g m/s, |A_a qdot - b_a - w_c c0| %.3g\n",
+              worst_c0, worst_a);
+}
+
+// On the 7-DOF arm the barrel's spot drifts 0.33 m along the axis while its beam is steered
+// back: the re-entering feature rejoins its path no faster than runtime.rejoin_speed along the
+// surface (the targets' offset from the paths, differenced over a cycle), over rejoin_time at
+// least, and (the bound binding) over longer than rejoin_time at least once. Also: the grazing
+// beam before each loss steps qdot by no more than the ramp allows (0.098 rad/s before b was lost
+// as soon as its loop closed near the singularity).
+TEST(FeatureHealth, AFeatureRejoinsItsPathNoFasterThanTheRejoinSpeed) {
+  const TaskFile tf = example("laser_leaves_barrel_iiwa");
+  const Task& task = tf.task;
+  Controller c(task);
+  const int n = task.numJoints(), fb = task.featureIndex("b");
+  const VirtualKinematicChain& fe = task.features[static_cast<std::size_t>(fb)];
+  std::vector<int> rows_b;
+  for (int i = 0; i < task.numConstraints(); ++i)
+    if (task.constraints[static_cast<std::size_t>(i)].output.feature == fb) rows_b.push_back(i);
+  ASSERT_EQ(rows_b.size(), 2u);
+  auto offsets = [&](double t, Eigen::Vector2d& d) {  // target - path, along the surface (m)
+    for (int j = 0; j < 2; ++j) {
+      const Constraint& con = task.constraints[static_cast<std::size_t>(rows_b[static_cast<std::size_t>(j)])];
+      double y = 0, ydot = 0;
+      con.trajectory.evaluate(t, y, ydot);
+      d[j] = (c.yd()[rows_b[static_cast<std::size_t>(j)]] - y) * fe.kind->surfaceScale(fe, con.output.coordinate);
+    }
+  };
+  Eigen::VectorXd q = task.q0, qdot(n), last(n);
+  (void)c.step(0.0, q, qdot);
+  last = qdot;
+  q += 1e-3 * qdot;
+  bool was_served = true, rejoining = false;
+  double rejoin_from = 0, worst_speed = 0, longest = 0, worst_step = 0, largest_gap = 0, worst_c0 = 0;
+  int rejoins = 0;
+  Eigen::Vector2d d_last = Eigen::Vector2d::Zero(), d;
+  for (int k = 1; k <= 16000; ++k) {
+    const double t = k * 1e-3;
+    (void)c.step(t, q, qdot);
+    const bool served = isServed(c.health().state(fb));
+    if (served) {
+      offsets(t, d);
+      if (!was_served) {
+        rejoining = true;
+        rejoin_from = t;
+        ++rejoins;
+        largest_gap = std::max(largest_gap, d.norm());
+      } else if (rejoining) {
+        worst_speed = std::max(worst_speed, (d - d_last).norm() / 1e-3);
+        if (d.norm() == 0.0) {
+          rejoining = false;
+          longest = std::max(longest, t - rejoin_from);
+        }
+      }
+      d_last = d;
+    } else {
+      rejoining = false;
+    }
+    was_served = served;
+    worst_step = std::max(worst_step, (qdot - last).cwiseAbs().maxCoeff());
+    worst_c0 = std::max(worst_c0, c.safety().rampMismatch().cwiseAbs().maxCoeff());
+    last = qdot;
+    q += 1e-3 * qdot;
+  }
+  std::printf("largest mismatch of the plane's rows at a switch |c0| %.3g m/s\n", worst_c0);
+  std::printf("%d rejoins, largest gap %.3f m, longest %.3f s, peak speed along the surface %.4f m/s (bound %.2f)\n",
+              rejoins, largest_gap, longest, worst_speed, task.runtime.rejoin_speed);
+  EXPECT_GE(rejoins, 2);
+  EXPECT_GT(largest_gap, 0.2) << "m: the spot drifted along the axis";
+  EXPECT_LE(worst_speed, task.runtime.rejoin_speed * (1 + 1e-3));
+  EXPECT_GT(worst_speed, 0.5 * task.runtime.rejoin_speed);
+  EXPECT_GT(longest, task.runtime.rejoin_time * 2);
+  EXPECT_LT(worst_step, 0.02) << "rad/s in one cycle";
 }
 
 TEST(FeatureHealth, ARequiredFeatureHoldsTheRobotWithAControlledStop) {

@@ -164,10 +164,11 @@ const std::vector<BadTask>& goodMessages() {
       {"runtime_limit_not_bool", 40, "runtime.limit_joint_positions", {"expected true or false, got 'sometimes'"}},
       {"runtime_unknown_key", 40, "runtime.watchdog",
        {"unknown key (allowed: watchdog_timeout, limit_joint_positions, joint_limit_margin, required, transition_time, "
-        "reacquire_time, rejoin_time)"}},
+        "reacquire_time, rejoin_time, rejoin_speed)"}},
       {"runtime_margin_negative", 40, "runtime.joint_limit_margin", {"must not be negative, got -0.1"}},
       {"runtime_ramp_zero", 40, "runtime.transition_time", {"must be positive, got 0"}},
       {"runtime_reacquire_negative", 40, "runtime.reacquire_time", {"must not be negative, got -1"}},
+      {"runtime_rejoin_speed_zero", 40, "runtime.rejoin_speed", {"must be positive, got 0"}},
       {"runtime_required_unknown", 40, "runtime.required[1]", {"unknown feature 'barrel'"}},
       {"measurement_on_timeout_unknown", 40, "measurements[0].on_timeout",
        {"unknown action 'stop' (drop_measurement, drop_feature, hold)"}},

@@ -81,6 +81,8 @@ class Controller {
   /// Per-feature health at the last cycle (FeatureHealth): state, why it is not served, the
   /// recovery output of a re-acquiring feature.
   const FeatureHealth& health() const { return health_; }
+  /// The safety filter (the ramp's weight and mismatch, for diagnostics and tests).
+  const SafetyFilter& safety() const { return safety_; }
   const Estimator* estimator() const { return estimation_.estimator(); }
   Estimator* estimator() { return estimation_.estimator(); }
   /// Restarts the estimator from another prior (configuration time: may allocate); chi_f

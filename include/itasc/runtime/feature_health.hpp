@@ -17,9 +17,14 @@
 //                B chiudot; its other rows and its readings are out
 //   held         its loop is lost with on_loss: hold, or the robot holds (below) while it was
 //                being served: the robot stops (a controlled stop, SafetyFilter)
+// A served feature is lost when its loop has no physical solution, or when it closes near a
+// singularity or not fully converged where its kind's recovery output applies (a laser beam
+// about to graze its surface: the spot's coordinates, and its constraints' rows, grow without
+// bound at the silhouette; the recovery row is smooth there).
 // A lost feature re-enters, rows and readings, once its loop has closed physically with its
 // target in view (FeatureKind::targetInView) for runtime.reacquire_time without a break; its
-// rows then rejoin their paths from where the spot is over runtime.rejoin_time. The
+// rows then rejoin their paths from where the spot is over runtime.rejoin_time at least, and no
+// faster than runtime.rejoin_speed along the surface. The
 // robot holds while a lost feature has on_loss: hold, a feature of runtime.required is not ok
 // or degraded, or a measurement with on_timeout: hold has timed out.
 // Readings of a feature count in a cycle only if it was ok or degraded at the last cycle and
@@ -102,6 +107,7 @@ class FeatureHealth {
   std::vector<std::uint8_t> recovering_;       // per feature: its recovery row is in
   std::vector<std::uint8_t> served_rows_;      // per row: see servedRows()
   std::vector<RecoveryOutput> recovery_;
+  RecoveryOutput probe_;  // update()'s test of whether a recovery output applies
   Matrix6X jq_, ju_;                           // recovery rows' scratch
   Eigen::VectorXd aq_, au_;
   Vector6 target_;

@@ -16,15 +16,22 @@
 //    continuous at the switch (Mansard et al.'s smooth task transition, with a linear blend),
 //    T = max(transition_time, max_i |delta_i| / a_i) for a change of rows. The blend leaves
 //    the rows that are served both before and after the switch (A_s, the rows of the other
-//    features) alone: at every cycle of the ramp the offset is taken in their null space at the
-//    current A_s, with the solver's joint weights W,
-//        delta_s = delta - W^-1 A_s^T (A_s W^-1 A_s^T + eps I)^-1 A_s delta,   eps = 1e-10,
-//    so that A_s qdot = A_s qdot* (their own solve) through the ramp: a feature that drops or
-//    returns does not disturb the others' tracking. At the switch A_s delta = O(dt) for rows
-//    that both solves met, so the command stays continuous to first order; for the start of a
-//    hold T = max_i |delta_i| / a_i, so that the stop decelerates at the acceleration limit of
-//    the joint that needs longest and along the direction it moved in. While it blends, the
-//    command is kept in the joint bounds (position braking, velocity limits), which hold 0;
+//    features) to their own solve but for the mismatch they had at the switch, which decays
+//    as fast as the acceleration limits allow: with c0 = A_s(t_k) delta and its own weight
+//    w_c(t) = max(0, 1 - (t - t_{k-1}) / T_c), at every cycle of the ramp the offset is
+//    corrected at the current A_s, with the solver's joint weights W,
+//        delta_s = delta - W^-1 A_s^T G^-1 (A_s delta - (w_c / w) c0),
+//        G = A_s W^-1 A_s^T + eps I,  eps = 1e-10,
+//    so that A_s qdot = A_s qdot* + w_c c0 through the ramp (w: the blend's weight). T_c is the
+//    time the joint velocity carrying c0, W^-1 A_s^T G^-1 c0, needs at the joints' acceleration
+//    limits (one cycle at least, T at most): the command changes at the switch by at most
+//    a_i dt per joint beyond the plain blend, and a feature that drops or returns disturbs the
+//    others' tracking by the decaying w_c c0 only (where A_s changes over the ramp, the frozen
+//    delta alone would give A_s(t) delta, which grows; removing c0 at once is a step in qdot
+//    where c0 is large). For the start of a hold T = max_i |delta_i| / a_i, so that the stop decelerates at the
+//    acceleration limit of the joint that needs longest and along the direction it moved in.
+//    While it blends, the command is kept in the joint bounds (position braking, velocity
+//    limits), which hold 0;
 //  * health: Failed where the solver failed or the robot holds; Degraded where the solver
 //    damped, scaled or missed a level, a loop is not cleanly converged, a spot lies behind its
 //    sensor, a feature is not served, the command blends, or a joint was held at a bound.
@@ -63,9 +70,20 @@ class SafetyFilter {
              const Eigen::VectorXd& upper, const Eigen::MatrixXd& A, const std::vector<std::uint8_t>& served,
              Eigen::VectorXd& qdot, CycleStatus& st);
   /// A cycle without a command (invalid input): the next one starts from rest.
-  void stopped() { qdot_last_.setZero(); ramping_ = false; }
+  void stopped() {
+    qdot_last_.setZero();
+    ramping_ = false;
+    c0_.setZero();
+  }
   /// The cycle's health from its status (solver, loops, holds, ramp, joint bounds).
   void apply(CycleStatus& st) const;
+  /// The blend's weight w at the last cycle (0 when it did not blend).
+  double rampWeight() const { return ramp_weight_; }
+  /// The weight w_c of the steady rows' mismatch at the last cycle (0 when it did not blend).
+  double mismatchWeight() const { return mismatch_weight_; }
+  /// Per row, the steady rows' mismatch at the last switch, c0 = A_s(t_k) delta (m/s or
+  /// rad/s, as the rows; 0 for rows not served across it): A_s qdot = A_s qdot* + w_c c0.
+  const Eigen::VectorXd& rampMismatch() const { return c0_; }
 
  private:
   double acceleration(int i) const {
@@ -76,15 +94,19 @@ class SafetyFilter {
   bool watch_ = false;
   Eigen::VectorXd last_reading_;  // time of the last usable reading, per measurement
   std::vector<std::uint8_t> timed_out_;
-  /// delta_ in the null space of the steady rows at A (into blend_); false: none steady.
-  bool projectOffset(const Eigen::MatrixXd& A);
+  /// As_ and the Cholesky factor of G_ from the steady rows of A; false: none steady (or failed).
+  bool factorSteady(const Eigen::MatrixXd& A);
+  /// At the switch: c0_ and its decay time mismatch_time_ (after factorSteady).
+  void mismatchAtSwitch(double dt);
+  /// delta_ corrected so that A_s delta_s = rho c0_, into blend_ (after factorSteady).
+  void correctOffset(double rho);
 
   Eigen::VectorXd qdot_last_, delta_, vmax_;  // the last command; the blend's offset; velocity limits
   std::vector<std::uint8_t> served_last_, steady_;  // per row: served at the last cycle; across the switch
   Eigen::MatrixXd As_, G_;                    // steady rows W^-1/2-scaled (zero rows elsewhere); their Gram
-  Eigen::VectorXd inv_sqrt_w_, blend_, r_;
-  double ramp_from_ = 0.0, ramp_time_ = 0.0;
-  bool ramping_ = false;
+  Eigen::VectorXd inv_sqrt_w_, blend_, r_, c0_;
+  double ramp_from_ = 0.0, ramp_time_ = 0.0, ramp_weight_ = 0.0, mismatch_time_ = 0.0, mismatch_weight_ = 0.0;
+  bool ramping_ = false, project_ = false;  // project_: the switch's correction succeeded
 };
 
 }  // namespace itasc

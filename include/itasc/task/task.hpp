@@ -94,9 +94,13 @@ struct RuntimeOptions {
   /// Re-entry hysteresis (s, >= 0): a lost feature re-enters when its loop has closed
   /// physically, with its target in view, for this long without a break.
   double reacquire_time = 0.05;
-  /// A feature that re-enters rejoins its path over this time (s, > 0), from where its spot is
-  /// (TaskRows::rejoin), instead of a step of its error.
+  /// A feature that re-enters rejoins its path from where its spot is (TaskRows::rejoin),
+  /// instead of a step of its error: over this time at least (s, > 0), and no faster than
+  /// rejoin_speed (m/s, > 0) along its surface at the rejoin's peak (FeatureKind::surfaceScale).
+  /// A spot far from its path (a barrel's spot that drifted along the axis while the beam was
+  /// steered back) then rejoins at the speed of a path, not in a burst of joint speed.
   double rejoin_time = 0.5;
+  double rejoin_speed = 0.25;
 };
 
 struct Task {
