@@ -8,6 +8,14 @@
 
 namespace itasc {
 
+namespace {
+/// r <- G^-1 r with G = L L^T, L in the lower triangle of `L` (choleskyInPlace).
+void solveFactored(const Eigen::MatrixXd& L, Eigen::VectorXd& r) {
+  L.triangularView<Eigen::Lower>().solveInPlace(r);
+  L.triangularView<Eigen::Lower>().transpose().solveInPlace(r);
+}
+}  // namespace
+
 SafetyFilter::SafetyFilter(const Task& task, bool watch_readings)
     : task_(task), watch_(watch_readings && task.runtime.watchdog_timeout > 0) {
   last_reading_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(task_.measurements.size()));
@@ -67,8 +75,7 @@ void SafetyFilter::mismatchAtSwitch(double dt) {
   blend_ = delta_.cwiseQuotient(inv_sqrt_w_);  // W^1/2 delta
   c0_.noalias() = As_ * blend_;
   r_ = c0_;
-  G_.triangularView<Eigen::Lower>().solveInPlace(r_);
-  G_.triangularView<Eigen::Lower>().transpose().solveInPlace(r_);
+  solveFactored(G_, r_);
   blend_.noalias() = As_.transpose() * r_;
   double T = dt;
   for (Eigen::Index i = 0; i < blend_.size(); ++i)
@@ -81,8 +88,7 @@ void SafetyFilter::correctOffset(double rho) {
   blend_ = delta_.cwiseQuotient(inv_sqrt_w_);
   r_.noalias() = As_ * blend_;
   r_.noalias() -= rho * c0_;
-  G_.triangularView<Eigen::Lower>().solveInPlace(r_);
-  G_.triangularView<Eigen::Lower>().transpose().solveInPlace(r_);
+  solveFactored(G_, r_);
   blend_.noalias() -= As_.transpose() * r_;
   blend_ = blend_.cwiseProduct(inv_sqrt_w_);
 }
