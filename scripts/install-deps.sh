@@ -15,6 +15,7 @@ packages=(
   libbenchmark-dev         # benchmarks
   liborocos-kdl-dev        # reference kinematics (tests and benchmarks only)
   liborocos-bfl-dev        # reference EKF (benchmarks and tests only)
+  libalglib-dev            # reference QP solver (tests only: the bounded solve's cross-check)
   python3-matplotlib python3-numpy  # `itasc plot`
   chromium                 # the viewer's tests (headless, driven by puppeteer-core)
   pybind11-dev python3-dev python3-pytest  # the Python module `itasc` (python/) and its tests

@@ -12,6 +12,7 @@ add_executable(itasc_tests
   unit/test_solver_active_rows.cpp
   unit/test_solver_bounds.cpp
   unit/test_solver_inequalities.cpp
+  unit/test_solver_alglib.cpp
   unit/test_point_to_point.cpp
   unit/test_references.cpp
   unit/test_feature_health.cpp
@@ -33,6 +34,17 @@ target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL
 target_include_directories(itasc_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/tests/unit)
 target_compile_definitions(itasc_tests PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            $<$<BOOL:${ITASC_EIGEN_NO_MALLOC}>:EIGEN_RUNTIME_NO_MALLOC>)
+# ALGLIB's QP solver (libalglib-dev, no CMake package): an off-line reference for the bounded
+# solve, in the tests only. Without it, that test reports itself skipped.
+find_path(ITASC_ALGLIB_INCLUDE_DIR libalglib/optimization.h)
+find_library(ITASC_ALGLIB_LIBRARY alglib)
+if(ITASC_ALGLIB_INCLUDE_DIR AND ITASC_ALGLIB_LIBRARY)
+  target_link_libraries(itasc_tests PRIVATE ${ITASC_ALGLIB_LIBRARY})
+  target_compile_definitions(itasc_tests PRIVATE ITASC_HAVE_ALGLIB=1)
+else()
+  message(STATUS "itasc: ALGLIB not found: the QP cross-check of the bounded solve is skipped (apt-get install libalglib-dev)")
+  target_compile_definitions(itasc_tests PRIVATE ITASC_HAVE_ALGLIB=0)
+endif()
 # Monte-Carlo tests (names containing MonteCarlo) carry the label `statistical` instead: they
 # run in the README's test command; the sanitizer stage of .ci/run leaves them out (-LE statistical).
 gtest_discover_tests(itasc_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*MonteCarlo*" PROPERTIES LABELS unit)

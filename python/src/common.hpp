@@ -34,8 +34,13 @@ struct PyTask {
 /// to float64, py::value_error for another shape or size ("q: expected 6 values (one per
 /// joint), got 7"). `per` says what one value is ("joint", "measurement").
 void readVector(py::handle obj, const char* what, const char* per, Eigen::VectorXd& out);
+/// The same checks, without a copy where the array allows it: a view of the array's own memory
+/// when it is a contiguous float64 NumPy array (`keep` then holds it for as long as the view is
+/// used), else readVector's copy into `buffer` and a view of that.
+Eigen::Map<const Eigen::VectorXd> viewVector(py::handle obj, const char* what, const char* per, Eigen::VectorXd& buffer,
+                                             py::object& keep);
 /// Throws py::value_error naming the first non-finite entry of v.
-void requireFinite(const Eigen::VectorXd& v, const char* what);
+void requireFinite(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what);
 
 /// New NumPy arrays holding copies.
 py::array_t<double> toArray(const Eigen::Ref<const Eigen::VectorXd>& v);

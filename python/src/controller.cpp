@@ -54,6 +54,7 @@ py::dict statusDict(const CycleStatus& s, const Task& task, const std::vector<in
   d["behind_sensor"] = s.behind_sensor;
   d["watchdog"] = s.watchdog;
   d["joint_limited"] = s.joint_limited;
+  d["bad_references"] = s.bad_references;
   d["estimator"] = est;
   return d;
 }
@@ -69,7 +70,8 @@ const char* kStatusDoc =
     "What one control cycle reported (C++ itasc::CycleStatus). Read its fields as attributes or keys: health "
     "('ok', 'degraded', 'failed'), health_code (0, 1, 2), solver (dict: status, damped, scaled, scale, saturated, "
     "clipped, sigma_min, ...), worst_loop, worst_loop_feature (a feature name or None), invalid_input, "
-    "behind_sensor, watchdog, joint_limited, estimator (dict: used, skipped, gated, update_rejected, unobservable "
+    "behind_sensor, watchdog, joint_limited, bad_references (constraints whose trajectory callback gave no "
+    "reference), estimator (dict: used, skipped, gated, update_rejected, unobservable "
     "(names), nis, ...). as_dict() gives them all. The fields are built from a copy on first access.";
 
 // Estimate: copies of the estimator's state when it was read.
@@ -101,20 +103,43 @@ class PyController {
         z_(static_cast<Eigen::Index>(ctl_->task().measurements.size())),
         qdot_(Eigen::VectorXd::Zero(ctl_->task().numJoints())) {}
 
-  py::tuple step(double t, const py::handle& q, const py::handle& z) {
+  py::tuple step(double t, const py::handle& q_obj, const py::handle& z_obj) {
     if (!std::isfinite(t)) throw py::value_error("t: expected a finite time in s, got " + std::to_string(t));
-    readVector(q, "q", "joint", q_);
-    requireFinite(q_, "q");
-    if (z.is_none()) {
-      z_.setConstant(std::numeric_limits<double>::quiet_NaN());
-    } else {
-      readVector(z, "z", "measurement", z_);
-    }
+    py::object keep_q, keep_z;  // contiguous float64 arrays are read in place (viewVector)
+    const Eigen::Map<const Eigen::VectorXd> q = viewVector(q_obj, "q", "joint", q_, keep_q);
+    requireFinite(q, "q");
     PyStatus s;
-    s.status = ctl_->step(t, q_, z_, qdot_);
+    if (z_obj.is_none()) {
+      z_.setConstant(std::numeric_limits<double>::quiet_NaN());
+      s.status = ctl_->step(t, q, z_, qdot_);
+    } else {
+      s.status = ctl_->step(t, q, viewVector(z_obj, "z", "measurement", z_, keep_z), qdot_);
+    }
+    raisePendingCallbackError();
     s.task = task_.task();
     s.estimated = estimated_;
     return py::make_tuple(toArray(qdot_), py::cast(std::move(s)));
+  }
+
+  /// Controller::setTrajectory with a Python callable f(t) -> (yd, yd_dot), or None to go back
+  /// to the task file's trajectory.
+  void setTrajectory(const std::string& name, const py::object& f) {
+    const int i = ctl_->constraintIndex(name);
+    call(i >= 0, "set_trajectory", name, 0.0, "");
+    if (!f.is_none() && !PyCallable_Check(f.ptr()))
+      throw py::type_error("set_trajectory('" + name + "', f): f must be callable as f(t) -> (yd, yd_dot), or None");
+    if (ctl_->task().constraints[static_cast<std::size_t>(i)].inequality)
+      throw py::value_error("set_trajectory('" + name + "', f): refused: '" + name +
+                            "' is an inequality (bounds), it has no trajectory");
+    auto& slot = trajectories_[static_cast<std::size_t>(i)];
+    if (f.is_none()) {
+      ctl_->setTrajectory(i, TrajectoryCallback{});
+      slot.reset();
+      return;
+    }
+    auto cb = std::make_unique<PyTrajectory>(PyTrajectory{f, name, this});
+    ctl_->setTrajectory(i, TrajectoryCallback(&PyTrajectory::call, cb.get()));
+    slot = std::move(cb);
   }
 
   void call(bool ok, const char* what, const std::string& name, double value, const char* rule) {
@@ -144,10 +169,53 @@ class PyController {
   }
 
  private:
+  // A Python trajectory callback, called by the C++ rows inside step() with the GIL held. An
+  // exception in it (or a result that is not two numbers) ends that callback's reference for
+  // the cycle (the C++ side keeps the last good target) and is raised when step() returns.
+  struct PyTrajectory {
+    py::object f;
+    std::string name;
+    PyController* owner;
+    static bool call(void* context, double t, double& yd, double& yd_dot) {
+      auto* p = static_cast<PyTrajectory*>(context);
+      if (p->owner->pending_ || !p->owner->pending_text_.empty()) return false;  // one error per step
+      try {
+        const py::object r = p->f(t);
+        if (r.is_none()) return false;  // no reference now
+        if (!py::isinstance<py::sequence>(r) || py::len(r) != 2) throw py::type_error("");
+        const py::sequence seq = py::reinterpret_borrow<py::sequence>(r);
+        yd = seq[0].cast<double>();
+        yd_dot = seq[1].cast<double>();
+        return true;
+      } catch (py::error_already_set& e) {
+        p->owner->pending_ = std::make_unique<py::error_already_set>(std::move(e));
+      } catch (const std::exception&) {
+        p->owner->pending_text_ = "trajectory callback of '" + p->name +
+                                  "': expected f(t) to return (yd, yd_dot), two numbers, or None for no reference";
+      }
+      return false;
+    }
+  };
+  void raisePendingCallbackError() {
+    if (pending_) {
+      const std::unique_ptr<py::error_already_set> e = std::move(pending_);
+      throw *e;
+    }
+    if (!pending_text_.empty()) {
+      std::string text;
+      text.swap(pending_text_);
+      throw py::type_error(text);
+    }
+  }
+
   PyTask task_;
   std::shared_ptr<const std::vector<int>> estimated_;
   std::unique_ptr<Controller> ctl_;
   Eigen::VectorXd q_, z_, qdot_;
+  std::vector<std::unique_ptr<PyTrajectory>> trajectories_ = std::vector<std::unique_ptr<PyTrajectory>>(
+      static_cast<std::size_t>(ctl_->task().numConstraints()));
+  std::unique_ptr<py::error_already_set> pending_;
+  std::string pending_text_;
 };
 
 }  // namespace
@@ -237,7 +305,8 @@ void bindController(py::module_& m) {
            "One cycle at time t (s) with measured joint positions q (1-D, one value per joint, rad or m, finite) and "
            "readings z (1-D, one per task measurement; NaN or Inf: no reading; None: no readings this cycle). "
            "Returns (qdot, status): the joint velocity command (a new array, rad/s or m/s) and a CycleStatus. "
-           "q and z are copied into buffers allocated once (the C++ step takes Eigen::VectorXd). A wrong size or "
+           "q and z are read in place when they are contiguous float64 NumPy arrays (the C++ step takes "
+           "Eigen::Ref), else copied into buffers allocated once; nothing keeps them after the call. A wrong size or "
            "shape raises ValueError naming what was expected and what came, a non-finite q ValueError (the "
            "controller is not stepped: hold the robot), a dtype NumPy cannot cast safely to float64 TypeError.")
       .def_property_readonly("estimate", [](const PyController& c) { return estimateOf(const_cast<PyController&>(c).c()); },
@@ -274,6 +343,16 @@ void bindController(py::module_& m) {
              c.call(c.c().releaseTarget(name), "release_target", name, 0.0, "not held");
            },
            py::arg("constraint"), "The constraint follows its trajectory again.")
+      .def("set_trajectory", &PyController::setTrajectory, py::arg("constraint"), py::arg("f"),
+           "Constraint `constraint` follows f(t) -> (yd, yd_dot) instead of the task file's trajectory (C++ "
+           "Controller::setTrajectory): t in s, yd in the constraint's unit (m or rad), yd_dot in that unit per s. "
+           "f is called once per cycle, inside step(), with the GIL held: it runs as Python and is outside the "
+           "C++ cycle's no-allocation and real-time guarantees. f returning None, or a non-finite value, means no "
+           "reference now: the constraint keeps its last good target (yd_dot = 0) and the status reports "
+           "bad_references. An exception in f is raised by step() after the cycle, which used the last good "
+           "target; its command is not returned (hold the robot). f = None goes back to the file's trajectory. "
+           "A held target (set_target) takes precedence. Raises ValueError for an unknown name or an inequality "
+           "constraint, TypeError for an f that is not callable.")
       .def("set_gain",
            [](PyController& c, const std::string& name, double gain) {
              c.call(c.c().setGain(name, gain), "set_gain", name, gain, "the gain K_p must be finite and >= 0 (1/s)");

@@ -3,6 +3,7 @@
 // simulator.cpp.
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "common.hpp"
@@ -27,7 +28,7 @@ void readVector(py::handle obj, const char* what, const char* per, Eigen::Vector
     a = py::module_::import("numpy").attr("asarray")(obj);
   }
   const py::dtype dt = a.dtype();
-  const bool is_double = dt.kind() == 'f' && dt.itemsize() == 8;
+  const bool is_double = dt.kind() == 'f' && dt.itemsize() == 8 && dt.attr("isnative").cast<bool>();  // not '>f8'
   if (!is_double) {
     const py::module_ np = py::module_::import("numpy");
     if (!np.attr("can_cast")(dt, np.attr("float64"), "safe").cast<bool>())
@@ -47,7 +48,24 @@ void readVector(py::handle obj, const char* what, const char* per, Eigen::Vector
   for (Eigen::Index i = 0; i < n; ++i) std::memcpy(&out[i], p + i * stride, sizeof(double));
 }
 
-void requireFinite(const Eigen::VectorXd& v, const char* what) {
+Eigen::Map<const Eigen::VectorXd> viewVector(py::handle obj, const char* what, const char* per, Eigen::VectorXd& buffer,
+                                             py::object& keep) {
+  const Eigen::Index n = buffer.size();
+  if (py::isinstance<py::array>(obj)) {
+    const py::array a = py::reinterpret_borrow<py::array>(obj);
+    const py::dtype dt = a.dtype();
+    if (dt.kind() == 'f' && dt.itemsize() == 8 && a.ndim() == 1 && a.shape(0) == n &&
+        (n <= 1 || a.strides(0) == static_cast<py::ssize_t>(sizeof(double))) &&
+        (reinterpret_cast<std::uintptr_t>(a.data()) % alignof(double)) == 0 && dt.attr("isnative").cast<bool>()) {
+      keep = a;
+      return Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(a.data()), n);
+    }
+  }
+  readVector(obj, what, per, buffer);  // its checks and messages, and a copy
+  return Eigen::Map<const Eigen::VectorXd>(buffer.data(), n);
+}
+
+void requireFinite(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what) {
   for (Eigen::Index i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
       throw py::value_error(std::string(what) + "[" + std::to_string(i) + "] is not finite (" + std::to_string(v[i]) + ")");

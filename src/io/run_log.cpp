@@ -117,6 +117,7 @@ void RunLog::record(const StepRecord& r) {
   invalid_input_ += r.status.invalid_input;
   watchdog_ += r.status.watchdog;
   joint_limited_ += r.status.joint_limited;
+  bad_reference_ += r.status.bad_references > 0;
   est_used_ += r.status.estimator.used;
   est_skipped_ += r.status.estimator.skipped;
   est_gated_ += r.status.estimator.gated;
@@ -314,6 +315,7 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
                         {"invalid_input", invalid_input_}, {"watchdog", watchdog_}, {"joint_limited", joint_limited_},
                         {"held", held_}, {"ramping", ramping_}};
   if (has_bounds_) j["status_counts"]["inequality_active"] = inequality_active_;
+  if (bad_reference_ > 0) j["status_counts"]["bad_reference"] = bad_reference_;  // a trajectory callback failed
   // Per feature: cycles in each state, and every span it was not served (docs/design.md "When
   // a loop breaks"); an open span ends at the run's end.
   json feats = json::object();

@@ -56,10 +56,12 @@ Controller::Controller(std::shared_ptr<const Task> task)
     if (u.model == UncertaintyModel::Velocity) chiu_dot_[i] = u.velocity;
   }
   q_now_ = t.q0;
+  qdot_now_ = Eigen::VectorXd::Zero(t.numJoints());
   qdot_lower_.resize(t.numJoints());
   qdot_upper_.resize(t.numJoints());
   no_z_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(t.measurements.size()),
                                     std::numeric_limits<double>::quiet_NaN());
+  z_now_ = no_z_;
   // Initial consistency from the features' initial guesses (configuration time): the cycle
   // then warm-starts from the previous solution.
   forwardKinematics(t.robot, t.q0, robot_data_);
@@ -87,12 +89,13 @@ bool Controller::resetEstimate(const Eigen::VectorXd& mean, const Eigen::MatrixX
   return false;
 }
 
-CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& z, Eigen::VectorXd& qdot) {
+CycleStatus Controller::step(double t, Eigen::Ref<const Eigen::VectorXd> q_in, Eigen::Ref<const Eigen::VectorXd> z_in,
+                             Eigen::Ref<Eigen::VectorXd> qdot_out) {
   CycleStatus st;
   const Task& task = *task_;
   const int n = task.numJoints();
-  if (q.size() != n || qdot.size() != n || !q.allFinite()) {
-    if (qdot.size() == n) qdot.setZero();
+  if (q_in.size() != n || qdot_out.size() != n || !q_in.allFinite()) {
+    if (qdot_out.size() == n) qdot_out.setZero();
     safety_.stopped();
     st.invalid_input = true;
     st.health = CycleHealth::Failed;
@@ -100,8 +103,16 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
   }
   const double dt = first_ ? 0.0 : t - t_prev_;
   if (first_) safety_.start(t);  // the watchdog counts from the first cycle
+  // The stages take VectorXd: step's own copies (sized at construction; a missing reading is
+  // NaN, an extra one is ignored).
+  q_now_ = q_in;
+  const Eigen::Index nz = z_now_.size(), kz = std::min(nz, z_in.size());
+  z_now_.head(kz) = z_in.head(kz);
+  z_now_.tail(nz - kz).setConstant(std::numeric_limits<double>::quiet_NaN());
+  const Eigen::VectorXd& q = q_now_;
+  const Eigen::VectorXd& z = z_now_;
+  Eigen::VectorXd& qdot = qdot_now_;
   forwardKinematics(task.robot, q, robot_data_);
-  q_now_ = q;
 
   // Predictor (eq. 26, 27): chi_u moves with its known velocity; the estimator's time update.
   if (dt > 0) chiu_.noalias() += dt * chiu_dot_;
@@ -144,7 +155,9 @@ CycleStatus Controller::step(double t, const Eigen::VectorXd& q, const Eigen::Ve
                               rows_.rowUpper(), qdot);
   }
   safety_.shape(t, dt, transition, st.held, qdot_lower_, qdot_upper_, rows_.A(), health_.servedRows(), qdot, st);
+  st.bad_references = rows_.badReferences();
   safety_.apply(st);
+  qdot_out = qdot;
   first_ = false;
   t_prev_ = t;
   return st;

@@ -173,7 +173,7 @@ void SafetyFilter::apply(CycleStatus& st) const {
   if (st.solver.status == SolverStatus::Failed || st.held)
     st.health = CycleHealth::Failed;
   else if (st.solver.status == SolverStatus::Degraded || st.worst_loop != LoopStatus::Converged || st.behind_sensor ||
-           st.joint_limited || st.features_lost > 0 || st.ramping || st.watchdog)
+           st.joint_limited || st.features_lost > 0 || st.ramping || st.watchdog || st.bad_references > 0)
     st.health = CycleHealth::Degraded;
 }
 

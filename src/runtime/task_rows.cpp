@@ -19,6 +19,12 @@ TaskRows::TaskRows(const Task& task) : task_(task) {
   rejoin_offset_.assign(static_cast<std::size_t>(m), 0.0);
   rejoin_from_.assign(static_cast<std::size_t>(m), 0.0);
   rejoin_time_.assign(static_cast<std::size_t>(m), 1.0);
+  callback_.assign(static_cast<std::size_t>(m), TrajectoryCallback{});
+  cb_t_.assign(static_cast<std::size_t>(m), std::numeric_limits<double>::quiet_NaN());
+  cb_yd_.assign(static_cast<std::size_t>(m), 0.0);
+  cb_yd_dot_.assign(static_cast<std::size_t>(m), 0.0);
+  cb_good_.assign(static_cast<std::size_t>(m), 0);
+  cb_failed_.assign(static_cast<std::size_t>(m), 0);
   A_.setZero(m, task_.numJoints());
   b_.setZero(m);
   y_.setZero(m);
@@ -47,6 +53,22 @@ bool TaskRows::setGain(int row, double gain) {
   return true;
 }
 
+bool TaskRows::setTrajectory(int row, TrajectoryCallback trajectory) {
+  if (row < 0 || row >= task_.numConstraints() || task_.constraints[static_cast<std::size_t>(row)].inequality) return false;
+  const std::size_t k = static_cast<std::size_t>(row);
+  callback_[k] = trajectory;
+  cb_t_[k] = std::numeric_limits<double>::quiet_NaN();  // evaluate at the next cycle
+  cb_good_[k] = 0;
+  cb_failed_[k] = 0;
+  return true;
+}
+
+int TaskRows::badReferences() const {
+  int n = 0;
+  for (std::size_t k = 0; k < callback_.size(); ++k) n += callback_[k] && cb_failed_[k];
+  return n;
+}
+
 void TaskRows::rejoin(int row, double t, double offset, double duration) {
   const std::size_t k = static_cast<std::size_t>(row);
   rejoin_offset_[k] = std::isfinite(offset) && duration > 0 ? offset : 0.0;
@@ -59,6 +81,24 @@ void TaskRows::target(int i, double t, double& yd, double& yd_dot) const {
   if (held_[k]) {
     yd = held_value_[k];
     yd_dot = 0.0;
+  } else if (callback_[k]) {
+    if (!(t == cb_t_[k])) {  // once per distinct t
+      double v = 0, v_dot = 0;
+      const bool ok = callback_[k](t, v, v_dot) && std::isfinite(v) && std::isfinite(v_dot);
+      cb_t_[k] = t;
+      cb_failed_[k] = ok ? 0 : 1;
+      if (ok) {
+        cb_yd_[k] = v;
+        cb_yd_dot_[k] = v_dot;
+        cb_good_[k] = 1;
+      } else if (cb_good_[k]) {  // the last good target, held
+        cb_yd_dot_[k] = 0.0;
+      } else {  // before any good one: the task file's trajectory
+        task_.constraints[k].trajectory.evaluate(t, cb_yd_[k], cb_yd_dot_[k]);
+      }
+    }
+    yd = cb_yd_[k];
+    yd_dot = cb_yd_dot_[k];
   } else {
     task_.constraints[k].trajectory.evaluate(t, yd, yd_dot);
   }

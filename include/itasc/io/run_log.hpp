@@ -115,7 +115,7 @@ class RunLog {
   long inequality_active_ = 0;  // cycles with an output inequality at a bound (tasks with bounds)
   bool has_bounds_ = false;
   long damped_ = 0, scaled_ = 0, level_not_achieved_ = 0, loop_degraded_ = 0, loop_failed_ = 0;
-  long watchdog_ = 0, joint_limited_ = 0, est_lockouts_ = 0, est_used_ = 0, est_skipped_ = 0, est_gated_ = 0, est_rejected_ = 0, invalid_input_ = 0, nan_in_log_ = 0;
+  long watchdog_ = 0, joint_limited_ = 0, bad_reference_ = 0, est_lockouts_ = 0, est_used_ = 0, est_skipped_ = 0, est_gated_ = 0, est_rejected_ = 0, invalid_input_ = 0, nan_in_log_ = 0;
   long est_spread_reductions_ = 0, est_sigma_failed_ = 0;  // UKF only
   // Particle filter / multi-hypothesis start / hand-over (issue 12).
   long est_updates_ = 0, est_resampled_ = 0, est_tempered_ = 0, est_tempering_count_ = 0;

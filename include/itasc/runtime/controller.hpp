@@ -44,10 +44,16 @@ class Controller {
 
   /// One cycle at time t (s) with measured joint positions q (size n) and measurements z
   /// (one per task measurement; NaN or Inf = no reading, skipped). Writes qdot (size n).
-  /// No allocation, no exceptions.
-  CycleStatus step(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& z, Eigen::VectorXd& qdot);
+  /// No allocation, no exceptions. q, z and qdot may be any Eigen vector expression with
+  /// storage (a VectorXd, an Eigen::Map of a driver's buffer, a block): they are read and
+  /// written in place, never copied to a temporary (a non-contiguous one would be; avoid that).
+  /// The Controller keeps no reference to them after the call.
+  CycleStatus step(double t, Eigen::Ref<const Eigen::VectorXd> q, Eigen::Ref<const Eigen::VectorXd> z,
+                   Eigen::Ref<Eigen::VectorXd> qdot);
   /// The same for a task without measurements.
-  CycleStatus step(double t, const Eigen::VectorXd& q, Eigen::VectorXd& qdot) { return step(t, q, no_z_, qdot); }
+  CycleStatus step(double t, Eigen::Ref<const Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qdot) {
+    return step(t, q, no_z_, qdot);
+  }
 
   /// References that change online (TaskRows::holdTarget, setGain; VelocitySolver::setWeight),
   /// by constraint name: hold the constraint's target at `value` (its unit; ydot_d = 0) until
@@ -62,6 +68,15 @@ class Controller {
   bool releaseTarget(int constraint) { return rows_.releaseTarget(constraint); }
   bool setGain(int constraint, double gain) { return rows_.setGain(constraint, gain); }
   bool setWeight(int constraint, double weight) { return solver_.setWeight(constraint, weight); }
+  /// A trajectory given as a callback (TrajectoryCallback: y_d, ydot_d at t, non-owning) for
+  /// constraint `constraint`, instead of the task file's, until cleared with an empty one. A
+  /// held target takes precedence. Between cycles; false for an unknown name or an inequality
+  /// constraint. The callback runs inside step(): it must not allocate, block or throw for step()
+  /// to keep its guarantees.
+  bool setTrajectory(const std::string& constraint, TrajectoryCallback trajectory) {
+    return rows_.setTrajectory(constraintIndex(constraint), trajectory);
+  }
+  bool setTrajectory(int constraint, TrajectoryCallback trajectory) { return rows_.setTrajectory(constraint, trajectory); }
   /// Index of a constraint by name, -1 if none.
   int constraintIndex(const std::string& name) const;
 
@@ -119,7 +134,8 @@ class Controller {
   SafetyFilter safety_;
   FeatureHealth health_;
   bool held_ = false;
-  Eigen::VectorXd chiu_, chiu_dot_, q_now_, no_z_, qdot_lower_, qdot_upper_;
+  // q_now_, z_now_, qdot_now_: step()'s own copies of its arguments (the stages take VectorXd).
+  Eigen::VectorXd chiu_, chiu_dot_, q_now_, z_now_, qdot_now_, no_z_, qdot_lower_, qdot_upper_;
   double t_prev_ = 0.0;
   bool first_ = true;
 };

@@ -24,6 +24,8 @@ struct CycleStatus {
   bool ramping = false;                ///< the command blends after a transition (SafetyFilter::shape)
   int features_lost = 0;               ///< features not served (FeatureHealth)
   bool joint_limited = false;          ///< a joint held at a bound (position braking or velocity limit)
+  int bad_references = 0;              ///< constraints whose trajectory callback gave no finite reference
+                                       ///< (TrajectoryCallback): each kept its last good target
   EstimatorReport estimator;           ///< meaningful when the task estimates chi_u
 
   /// Keeps the worse of worst_loop and s (severity: Converged < NearSingular < NotConverged <

@@ -32,6 +32,13 @@ class TaskRows {
   bool holdTarget(int row, double value);
   bool releaseTarget(int row);
   bool setGain(int row, double gain);
+  /// Row i follows `trajectory` (a caller's callback, TrajectoryCallback) instead of the task
+  /// file's; an empty one goes back to the file's. A held target still takes precedence. False
+  /// (nothing changed) for a row out of range or an inequality row (it has no trajectory).
+  bool setTrajectory(int row, TrajectoryCallback trajectory);
+  /// Rows whose callback gave no finite reference at the last time evaluated (each keeps its
+  /// last good target, ydot_d = 0).
+  int badReferences() const;
   double gain(int row) const { return gain_[static_cast<std::size_t>(row)]; }
   /// y_d, ydot_d of row i at t: its trajectory, or its held target.
   void desired(int i, double t, double& yd, double& yd_dot) const { target(i, t, yd, yd_dot); }
@@ -73,6 +80,11 @@ class TaskRows {
   std::vector<double> gain_, held_value_;
   std::vector<double> rejoin_offset_, rejoin_from_, rejoin_time_;  // per row; offset 0: none
   std::vector<std::uint8_t> held_;
+  // Callbacks (TrajectoryCallback), per row: evaluated once per distinct t, their last result
+  // kept (target() is const and called several times per cycle: outputs, assemble, health).
+  std::vector<TrajectoryCallback> callback_;
+  mutable std::vector<double> cb_t_, cb_yd_, cb_yd_dot_;
+  mutable std::vector<std::uint8_t> cb_good_, cb_failed_;  // a good value seen; the last call failed
   Eigen::MatrixXd A_;
   Eigen::VectorXd b_, y_, yd_, row_lo_, row_hi_;
 };

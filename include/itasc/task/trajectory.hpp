@@ -27,4 +27,35 @@ struct Trajectory {
   std::string describe() const;
 };
 
+/// A trajectory given by the caller instead of the task file's (an online reference): a
+/// non-owning reference to a function that writes y_d(t) and dy_d/dt(t) of one constraint, in
+/// the constraint's unit (m, rad) and that unit per second, at t in s. Controller::setTrajectory
+/// installs it; the rows evaluate it once per cycle (once per distinct t).
+///
+/// Real time: calling it is one indirect call, and nothing is copied or allocated. The function
+/// itself must not allocate, block or throw for Controller::step to keep those guarantees; that
+/// is the caller's part. It returns false, or writes a non-finite value, when it has no reference
+/// at t: the constraint then keeps its last good target with ydot_d = 0 (before any good one:
+/// the task file's trajectory), and the cycle reports it (CycleStatus::bad_references).
+/// The referenced function and its context must outlive their use (until cleared or the
+/// Controller is gone).
+class TrajectoryCallback {
+ public:
+  using Function = bool (*)(void* context, double t, double& yd, double& yd_dot);
+  TrajectoryCallback() = default;  ///< empty: the task file's trajectory
+  TrajectoryCallback(Function f, void* context) : f_(f), context_(context) {}
+  /// A reference to a callable `bool f(double t, double& yd, double& yd_dot)` kept by the caller.
+  template <class F>
+  static TrajectoryCallback of(F& f) {
+    return {[](void* c, double t, double& yd, double& yd_dot) { return static_cast<bool>((*static_cast<F*>(c))(t, yd, yd_dot)); },
+            static_cast<void*>(&f)};
+  }
+  explicit operator bool() const { return f_ != nullptr; }
+  bool operator()(double t, double& yd, double& yd_dot) const { return f_(context_, t, yd, yd_dot); }
+
+ private:
+  Function f_ = nullptr;
+  void* context_ = nullptr;
+};
+
 }  // namespace itasc
