@@ -160,6 +160,11 @@ check(joint_limits bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DI
       --after 1 --served xa,ya,xb,alphab --max-error 2e-5)
 check(joint_limits summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.joint_limited>=1000
       status_counts.task_scaled==0)
+itasc_example(joint_limits_iiwa)  # the 7-DOF arm, two joints narrowed
+check(joint_limits_iiwa bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DIR}/models/iiwa7_narrow_joints35.urdf
+      --after 1 --served xa,ya,xb,alphab --max-error 2e-5)
+check(joint_limits_iiwa summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.joint_limited>=1000
+      status_counts.task_scaled==0)
 # --- issue: real robots (output inequalities: a bounded laser distance) -------------------
 itasc_example(laser_distance_bounded)
 check(laser_distance_bounded output_bounds ${CHECKS}/check_output_bounds.py . --output za_bounds --lower 0.27 --upper 0.32

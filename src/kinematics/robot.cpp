@@ -1,5 +1,6 @@
 #include "itasc/kinematics/robot.hpp"
 
+#include <charconv>
 #include <stdexcept>
 
 namespace itasc {
@@ -29,6 +30,16 @@ std::vector<std::string> Robot::warnings() const {
     if (!hasVelocityLimit(j.limits))
       w.push_back((j.source.empty() ? "" : j.source + ": ") + "joint '" + j.name +
                   "' has no velocity limit (no <limit velocity> > 0): its speed is not limited; set robot.velocity_limits");
+  // A range of one point locks the joint there (the solver's bounds keep it): URDF reads a
+  // missing lower or upper as 0, so a <limit> with only effort and velocity reads [0, 0].
+  for (const RobotJoint& j : joints_)
+    if (j.limits.bounded && j.limits.lower == j.limits.upper) {
+      char b[32];  // the shortest text that reads back as the same double
+      const auto r = std::to_chars(b, b + sizeof b, j.limits.lower);
+      w.push_back((j.source.empty() ? "" : j.source + ": ") + "joint '" + j.name + "' has lower = upper = " + std::string(b, r.ptr) +
+                  " (a missing lower or upper reads 0): it cannot move, and the solver holds it there; give its range "
+                  "in <limit lower upper>, or make it fixed");
+    }
   return w;
 }
 

@@ -442,5 +442,23 @@ TEST(DescribeRobot, UnboundedIsNoneAndPosesReadBackExactly) {
   }
 }
 
+
+// A range of one point ([0, 0] where <limit> gives no lower and upper) loads as URDF says, a
+// joint locked there, and is warned about with the file, line and joint, so that it is not a
+// silent surprise; kinematics as usual.
+TEST(UrdfCorpus, AJointWithAOnePointRangeLoadsWithAWarning) {
+  const std::string file = dataFile("good_zero_range.urdf");
+  const Robot robot = loadUrdf(file);
+  ASSERT_EQ(robot.numJoints(), 3);
+  EXPECT_EQ(robot.joints()[1].limits.lower, 0.0);
+  EXPECT_EQ(robot.joints()[1].limits.upper, 0.0);
+  const auto w = robot.warnings();
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[0].find(file + ":24: joint 'j2' has lower = upper = 0 (a missing lower or upper reads 0)"), std::string::npos)
+      << w[0];
+  EXPECT_NE(w[1].find(file + ":31: joint 'j3' has lower = upper = 0.05"), std::string::npos) << w[1];
+  expectAgreesWithKdl(robot, 100, 6);
+}
+
 }  // namespace
 }  // namespace itasc::test
