@@ -33,6 +33,7 @@ add_executable(itasc_tests
 target_link_libraries(itasc_tests PRIVATE itasc::itasc orocos-kdl PkgConfig::BFL nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main itasc_warnings)
 target_include_directories(itasc_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/tests/unit)
 target_compile_definitions(itasc_tests PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           ITASC_SANITIZED=$<BOOL:${ITASC_SANITIZE}>
                            $<$<BOOL:${ITASC_EIGEN_NO_MALLOC}>:EIGEN_RUNTIME_NO_MALLOC>)
 # ALGLIB's QP solver (libalglib-dev, no CMake package): an off-line reference for the bounded
 # solve, in the tests only. Without it, that test reports itself skipped.

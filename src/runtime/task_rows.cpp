@@ -136,7 +136,9 @@ void TaskRows::assemble(double t, const Eigen::VectorXd& q, const std::vector<Lo
       const LoopData& L = loops[static_cast<std::size_t>(c.output.feature)];
       y_[i] = L.chif[c.output.coordinate];
       A_.row(i) = L.Mq.row(c.output.coordinate);            // A = -C_f J_f^-1 J_q = C_f J_vkc^-1 J_q
-      bu = -L.Mu.row(c.output.coordinate).dot(chiu_dot);  // B chiudot, B = C_f J_f^-1 J_u
+      // B chiudot, B = C_f J_f^-1 J_u (no uncertainty coordinates: M_u has no columns, and a row
+      // of its null data would be pointer arithmetic on null)
+      if (L.Mu.cols() > 0) bu = -L.Mu.row(c.output.coordinate).dot(chiu_dot);
     } else {
       y_[i] = q[c.output.joint];
       A_.row(i).setZero();

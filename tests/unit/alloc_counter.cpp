@@ -15,7 +15,12 @@ std::size_t allocationCount() { return g_allocations.load(std::memory_order_rela
 // malloc itself, interposed in the test executable (glibc): Eigen allocates through malloc,
 // and EIGEN_RUNTIME_NO_MALLOC's check is an assertion that Release builds compile out, so
 // counting here is what catches Eigen's allocations in every build type.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__has_feature)  // clang: __has_feature(address_sanitizer); GCC: __SANITIZE_ADDRESS__
+#if __has_feature(address_sanitizer)
+#define ITASC_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(ITASC_ASAN)
 #define ITASC_COUNT_IN_OPERATOR_NEW 1  // ASan owns malloc; count operator new only
 #else
 extern "C" {

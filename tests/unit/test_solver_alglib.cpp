@@ -118,7 +118,7 @@ TEST(SolverAlglib, LexicographicOptimumByQpChainAgreesWithTheEnumerationAndBound
   GTEST_SKIP() << "libalglib-dev not found at configure time (scripts/install-deps.sh installs it)";
 #else
   std::mt19937 rng(5);  // the enumeration test's problems (test_solver_bounds.cpp)
-  const int trials = 400;
+  const int trials = exhaustiveTrials(400);
   int compared = 0, qp_failed = 0, images_agree = 0, sns_equal = 0;
   double worst_image = 0.0, worst_x = 0.0;
   for (int trial = 0; trial < trials; ++trial) {

@@ -92,7 +92,7 @@ TEST(SolverBounds, BoundsThatDoNotOverlapFail) {
 // how far it is elsewhere.
 TEST(SolverBounds, AgainstTheLexicographicOptimumByEnumeration) {
   std::mt19937 rng(5);
-  const int trials = 1000;
+  const int trials = exhaustiveTrials(1000);
   int opt_full = 0, sns_full = 0, saturating = 0, scaled = 0, same_x = 0;
   double worst_gap = 0.0, sum_gap = 0.0;  // residual gap at the first differing level (scaled cases)
   int gaps = 0;

@@ -96,7 +96,7 @@ VelocitySolver makeInequalitySolver(const InequalityProblem& q, const SolverOpti
 // largest difference, every level served in full where the optimum can.
 TEST(SolverInequalities, AgainstTheLexicographicOptimumByEnumeration) {
   std::mt19937 rng(17);
-  const int trials = 1000;
+  const int trials = exhaustiveTrials(1000);
   int compared = 0, infeasible = 0, violated = 0, active = 0, same_x = 0, opt_full = 0, sns_full = 0, scaled = 0;
   int same_x_full = 0;
   double max_diff = 0.0, max_diff_full = 0.0, worst_violation = 0.0;

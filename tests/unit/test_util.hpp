@@ -48,4 +48,16 @@ inline Eigen::MatrixXd gaussianMatrix(int m, int n, std::mt19937& rng) {
 
 inline std::string sourceDir() { return ITASC_SOURCE_DIR; }
 
+/// The number of random problems of an exhaustive cross-check (an enumeration of active sets,
+/// exponential in the problem's size): all of them in the README's test command, a quarter in
+/// the sanitizer build (ITASC_SANITIZED, .ci/run), where the enumeration runs 10 to 20 times
+/// slower and checks memory and undefined behaviour, not the statistics.
+inline int exhaustiveTrials(int n) {
+#if ITASC_SANITIZED
+  return n / 4;
+#else
+  return n;
+#endif
+}
+
 }  // namespace itasc::test
