@@ -4,13 +4,15 @@
 Usage:  /usr/bin/python3 tools/itasc_study_plot.py DIR
 
 Reads DIR/study.json and writes DIR/study_<task name>.png (printing its path): success rate
-(solid) and runs ended held (dotted, same colour) against the prior scale K, one line per
-estimator configuration; the title names the task, the geometry and the number of runs per
+(solid, with its 95% Wilson score interval as an error bar: n runs per point cannot tell
+rates closer than that) and runs ended held (dotted, same colour) against the prior scale K,
+one line per estimator configuration; the title names the task, the geometry and the number of runs per
 point. Only matplotlib (Agg) is used. Exit status: 0 on success, 2 when study.json is missing
 or unreadable.
 """
 
 import json
+import math
 import os
 import sys
 
@@ -18,6 +20,16 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+
+def wilson(rate, n, z=1.959964):
+    """The 95% Wilson score interval of a binomial rate from n trials, as (lower, upper)."""
+    if n <= 0:
+        return rate, rate
+    d = 1 + z * z / n
+    centre = (rate + z * z / (2 * n)) / d
+    half = z * math.sqrt(rate * (1 - rate) / n + z * z / (4 * n * n)) / d
+    return centre - half, centre + half
 
 
 def main(argv):
@@ -36,7 +48,11 @@ def main(argv):
         rows = sorted((r for r in study["rows"] if r["estimator"] == name), key=lambda r: r["prior_scale"])
         k = [r["prior_scale"] for r in rows]
         colour = f"C{i % 10}"
-        ax.plot(k, [100 * r["success_rate"] for r in rows], "o-", color=colour, label=f"{name}: success")
+        rate = [r["success_rate"] for r in rows]
+        ci = [wilson(p, r.get("runs", study["runs"])) for p, r in zip(rate, rows)]
+        ax.errorbar(k, [100 * p for p in rate], yerr=[[100 * (p - lo) for p, (lo, _) in zip(rate, ci)],
+                                                      [100 * (hi - p) for p, (_, hi) in zip(rate, ci)]],
+                    fmt="o-", color=colour, capsize=3, label=f"{name}: success (95% interval)")
         ax.plot(k, [100 * r["ended_held_rate"] for r in rows], "x:", color=colour, label=f"{name}: ended held")
     ax.set_xlabel("prior scale K (initial estimate drawn from N(truth, (K sigma)^2))")
     ax.set_ylabel("% of runs")

@@ -87,8 +87,8 @@ int main(int argc, char** argv) {
       "study", "estimators against prior scales, paired by seed: DIR/study.json, study.csv and a figure");
   study->add_option("task", sa.task, "task file (YAML)")->required();
   study->add_option("--estimators", sa.estimators,
-                    "comma-separated configurations replacing estimator.type: ekf, ukf, particle, multi_hypothesis, "
-                    "or a hand-over FIRST+SECOND (particle+ekf, multi_hypothesis+ekf)")
+                    "comma-separated configurations replacing estimator.type: ekf, ukf, particle, multi_hypothesis, smoother, "
+                    "or a hand-over FIRST+SECOND (particle+ekf, multi_hypothesis+ekf, multi_hypothesis+smoother)")
       ->required();
   study->add_option("--prior-scale", sa.prior_scales, "comma-separated prior scales K, e.g. 1,2,3,5")->required();
   study->add_option("--runs", sa.runs, "runs per cell (seeds seed .. seed + runs - 1)");

@@ -90,7 +90,7 @@ TaskFile loadTaskFileWithEstimator(const std::string& path, const std::string& c
   const std::string first = config.substr(0, plus);
   const std::string second = plus == std::string::npos ? std::string() : config.substr(plus + 1);
   if (first.empty() || (plus != std::string::npos && second.empty()))
-    throw ConfigError(what + "an estimator type (ekf, ukf, particle, multi_hypothesis) or a hand-over FIRST+SECOND, "
+    throw ConfigError(what + "an estimator type (ekf, ukf, particle, multi_hypothesis, smoother) or a hand-over FIRST+SECOND, "
                              "e.g. multi_hypothesis+ekf");
   if (second.find('+') != std::string::npos)
     throw ConfigError(what + "at most one hand-over (FIRST+SECOND, e.g. particle+ekf)");
