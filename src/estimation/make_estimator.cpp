@@ -44,7 +44,8 @@ std::unique_ptr<Estimator> makeEstimator(const Eigen::VectorXd& mean, const Eige
       options.hand_over_to != EstimatorOptions::Type::Smoother)
     throw std::invalid_argument("hand_over.to must be ekf, ukf or smoother");
   auto second = makeOne(options.hand_over_to, mean, covariance, fading_factor, process_noise, max_measurements, options);
-  return std::make_unique<HandOverEstimator>(std::move(first), std::move(second), options.hand_over_after);
+  return std::make_unique<HandOverEstimator>(std::move(first), std::move(second), options.hand_over_after,
+                                             options.hand_over_prior_covariance);
 }
 
 }  // namespace itasc

@@ -180,6 +180,7 @@ std::string describeTask(const TaskFile& tf) {
       << e.lockout << " readings, fading_period " << fmt("%.6g", e.fading_period) << " s\n";
   if (e.hand_over)
     o << "estimator: hand-over after " << fmt("%.6g", e.hand_over_after) << " s to type " << toString(e.hand_over_to)
+      << (e.hand_over_prior_covariance ? " from the first's mean and the prior's covariance" : " from the first's mean and covariance")
       << " (below)\n";
   const bool sampling = e.type == EstimatorOptions::Type::Particle || e.type == EstimatorOptions::Type::MultiHypothesis;
   const EstimatorOptions::Type kalman = e.hand_over ? e.hand_over_to : e.type;

@@ -46,7 +46,7 @@ void parseEstimator(const Node& e, Task& task) {
   }
   if (e.has("hand_over")) {
     const Node h = e["hand_over"];
-    h.allowKeys({"to", "after"});
+    h.allowKeys({"to", "after", "covariance"});
     if (o.type != Type::Particle && o.type != Type::MultiHypothesis)
       h.fail(std::string("a hand-over starts from estimator type particle or multi_hypothesis (this estimator is ") +
              toString(o.type) + ")");
@@ -57,6 +57,11 @@ void parseEstimator(const Node& e, Task& task) {
     else h["to"].fail("unknown estimator '" + to + "' to hand over to (ekf, ukf, smoother)");
     o.hand_over = true;
     o.hand_over_after = h.positive("after", o.hand_over_after);
+    if (h.has("covariance")) {
+      const std::string c = h["covariance"].toString();
+      if (c == "prior") o.hand_over_prior_covariance = true;
+      else if (c != "handed") h["covariance"].fail("unknown hand-over covariance '" + c + "' (handed, prior)");
+    }
   }
   // Keys of one estimator given to another are refused, not silently ignored. A hand-over's
   // second estimator takes its own keys; the multi-hypothesis start's hypotheses are UKFs.

@@ -290,9 +290,11 @@ TEST(ParticleFilter, BadOptionsThrowAndRestartChecks) {
 // Hand-over: a particle filter for 0.1 s, then the EKF from the particles' mean and covariance,
 // on a linear Gaussian model. After the hand-over the chain equals, to 1e-10, the exact Kalman
 // filter started from the particles' mean and covariance at the hand-over.
-TEST(HandOverEstimator, HandsTheParticlesMeanAndCovarianceToTheKalmanFilter) {
+// With covariance: prior, the same from the particles' mean and the prior's covariance P0.
+void expectHandOverToTheKalmanFilter(bool prior_covariance) {
   EstimatorOptions o = particleOptions(2000, 10, 11);
   o.hand_over = true;
+  o.hand_over_prior_covariance = prior_covariance;
   o.hand_over_to = EstimatorOptions::Type::Ekf;
   o.hand_over_after = 0.1;
   const Eigen::Vector2d x0(0.1, -0.2);
@@ -323,7 +325,10 @@ TEST(HandOverEstimator, HandsTheParticlesMeanAndCovarianceToTheKalmanFilter) {
     if (chain->handedOver() && x.size() == 0) {  // the hand-over: the reference starts here
       EXPECT_NEAR(chain->handOverTime(), 0.1, 1e-9);
       x = chain->first().mean();
-      P = chain->first().covariance();
+      P = prior_covariance ? Eigen::MatrixXd(P0) : chain->first().covariance();
+      if (prior_covariance) {
+        EXPECT_GT((chain->first().covariance() - P).norm(), 1e-4);  // the two differ here
+      }
       EXPECT_TRUE(matrixNear(e->mean(), x, 0.0));
       EXPECT_TRUE(matrixNear(e->covariance(), P, 0.0));
     }
@@ -343,6 +348,12 @@ TEST(HandOverEstimator, HandsTheParticlesMeanAndCovarianceToTheKalmanFilter) {
     EXPECT_TRUE(matrixNear(e->covariance(), P, 1e-10)) << k;
   }
   EXPECT_EQ(handed, 1);
+}
+
+TEST(HandOverEstimator, HandsTheParticlesMeanAndCovarianceToTheKalmanFilter) { expectHandOverToTheKalmanFilter(false); }
+
+TEST(HandOverEstimator, HandsTheParticlesMeanAndThePriorsCovarianceToTheKalmanFilter) {
+  expectHandOverToTheKalmanFilter(true);
 }
 
 // The divergence monitor's recovery of a hand-over chain (Estimator::recover): back to the

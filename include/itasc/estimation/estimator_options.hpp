@@ -95,6 +95,11 @@ struct EstimatorOptions {
   bool hand_over = false;
   Type hand_over_to = Type::Ekf;
   double hand_over_after = 1.0;
+  /// The covariance the second estimator starts from: the first's (false, `covariance:
+  /// handed`) or the prior's, about the first's mean (true, `covariance: prior`): a first stage
+  /// whose covariance is too small for its error (a hypothesis' UKF after a second of readings)
+  /// then does not lock the second onto its error.
+  bool hand_over_prior_covariance = false;
 };
 
 /// "ekf", "ukf", "particle", "multi_hypothesis" or "smoother".

@@ -2,8 +2,9 @@
 // Hand-over between estimators (issue 12, item 5; docs/estimation.md "Hand-over"): a first
 // estimator (a particle filter, a multi-hypothesis start) runs for `after` seconds of time
 // updates; then, at the end of the time update in which that time is reached, the second
-// (an EKF, a UKF or the sliding-window smoother, built at configuration time) restarts from the first's mean and covariance
-// and runs from there on. If that covariance is not positive definite, the first keeps running
+// (an EKF, a UKF or the sliding-window smoother, built at configuration time) restarts from the
+// first's mean and covariance (or, `covariance: prior`, the first's mean and the prior's
+// covariance) and runs from there on. If that covariance is not positive definite, the first keeps running
 // and the hand-over is tried again at the next time update. The first is no longer updated
 // after the hand-over. reset() goes back to the first. No allocation or exception in the cycle.
 
@@ -17,9 +18,13 @@ namespace itasc {
 
 class HandOverEstimator final : public Estimator {
  public:
-  /// Takes both estimators (of the same state size); `after` > 0 seconds. Throws
-  /// std::invalid_argument on null estimators, different sizes or a bad time.
-  HandOverEstimator(std::unique_ptr<Estimator> first, std::unique_ptr<Estimator> second, double after);
+  /// Takes both estimators (of the same state size); `after` > 0 seconds. With
+  /// `prior_covariance`, the second restarts from the first's mean and the prior's covariance
+  /// (the second's at construction, then the one given to reset() or recover()) instead of the
+  /// first's covariance. Throws std::invalid_argument on null estimators, different sizes or a
+  /// bad time.
+  HandOverEstimator(std::unique_ptr<Estimator> first, std::unique_ptr<Estimator> second, double after,
+                    bool prior_covariance = false);
 
   void predict(double dt, const Eigen::VectorXd& velocity) override;
   EstimatorReport correct(MeasurementFunction& h, LinearizedMeasurements& m) override;
@@ -60,6 +65,8 @@ class HandOverEstimator final : public Estimator {
   double after_, elapsed_ = 0.0, hand_over_time_ = -1.0;
   double stage_from_ = 0.0;  // elapsed_ at which the first stage (re)started
   bool handed_this_cycle_ = false;
+  bool prior_covariance_ = false;
+  Eigen::MatrixXd prior_;  // the prior's covariance (prior_covariance_)
   std::string name_;
 };
 

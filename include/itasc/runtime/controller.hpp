@@ -44,10 +44,11 @@ class Controller {
 
   /// One cycle at time t (s) with measured joint positions q (size n) and measurements z
   /// (one per task measurement; NaN or Inf = no reading, skipped). Writes qdot (size n).
-  /// No allocation, no exceptions. q, z and qdot may be any Eigen vector expression with
-  /// storage (a VectorXd, an Eigen::Map of a driver's buffer, a block): they are read and
-  /// written in place, never copied to a temporary (a non-contiguous one would be; avoid that).
-  /// The Controller keeps no reference to them after the call.
+  /// No allocation, no exceptions. q, z and qdot may be any contiguous Eigen vector with
+  /// storage (a VectorXd, an Eigen::Map of a driver's buffer, a segment of a vector): they are
+  /// read and written in place. A strided or computed q or z (a row of a matrix, `q + dq`) would
+  /// be evaluated into a temporary, which allocates: pass such inputs through a vector of your
+  /// own. The Controller keeps no reference to them after the call.
   CycleStatus step(double t, Eigen::Ref<const Eigen::VectorXd> q, Eigen::Ref<const Eigen::VectorXd> z,
                    Eigen::Ref<Eigen::VectorXd> qdot);
   /// The same for a task without measurements.
