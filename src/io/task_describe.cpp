@@ -3,18 +3,11 @@
 #include "itasc/task/feature_kind.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 namespace itasc {
-
-std::string shortestNumber(double v) {
-  char b[32];
-  const auto r = std::to_chars(b, b + sizeof b, v);
-  return std::string(b, r.ptr);
-}
 
 namespace {
 std::string fmt(const char* f, double v) {

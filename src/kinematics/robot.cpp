@@ -1,7 +1,8 @@
 #include "itasc/kinematics/robot.hpp"
 
-#include <charconv>
 #include <stdexcept>
+
+#include "itasc/number_text.hpp"
 
 namespace itasc {
 
@@ -34,9 +35,8 @@ std::vector<std::string> Robot::warnings() const {
   // missing lower or upper as 0, so a <limit> with only effort and velocity reads [0, 0].
   for (const RobotJoint& j : joints_)
     if (j.limits.bounded && j.limits.lower == j.limits.upper) {
-      char b[32];  // the shortest text that reads back as the same double
-      const auto r = std::to_chars(b, b + sizeof b, j.limits.lower);
-      w.push_back((j.source.empty() ? "" : j.source + ": ") + "joint '" + j.name + "' has lower = upper = " + std::string(b, r.ptr) +
+      w.push_back((j.source.empty() ? "" : j.source + ": ") + "joint '" + j.name + "' has lower = upper = " +
+                  shortestNumber(j.limits.lower) +
                   " (a missing lower or upper reads 0): it cannot move, and the solver holds it there; give its range "
                   "in <limit lower upper>, or make it fixed");
     }

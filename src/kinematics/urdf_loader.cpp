@@ -6,7 +6,6 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -14,6 +13,7 @@
 #include <sstream>
 
 #include "itasc/error.hpp"
+#include "itasc/number_text.hpp"
 #include "urdf_document.hpp"
 
 namespace itasc {
@@ -46,12 +46,6 @@ Pose toPose(const urdf::Pose& p) {
 }
 
 // --- the chosen chain ----------------------------------------------------------------------
-
-std::string num(double v) {
-  char b[32];
-  const auto r = std::to_chars(b, b + sizeof b, v);
-  return std::string(b, r.ptr);
-}
 
 // What the chain needs of its joints: 1-DOF or fixed joints, a direction for each axis, limits
 // in order, and each mimic following a joint coordinate of the chain (through other mimics,
@@ -140,8 +134,8 @@ void foldMimicLimits(const JointRecord& r, const urdf::Joint& j, const JointCoup
   const std::string ctx = "joint '" + r.name + "' <mimic>";
   const double a = c.multiplier, b = c.offset;
   if (mine.bounded && a == 0.0 && (b < mine.lower || b > mine.upper))
-    v.fail(r.mimic, ctx + ": with multiplier 0 it stays at " + num(b) + ", outside its limits [" + num(mine.lower) + ", " +
-                        num(mine.upper) + "]");
+    v.fail(r.mimic, ctx + ": with multiplier 0 it stays at " + shortestNumber(b) + ", outside its limits [" + shortestNumber(mine.lower) + ", " +
+                        shortestNumber(mine.upper) + "]");
   if (a == 0.0) return;
   if (mine.bounded) {
     double lo = (mine.lower - b) / a, hi = (mine.upper - b) / a;
@@ -152,9 +146,9 @@ void foldMimicLimits(const JointRecord& r, const urdf::Joint& j, const JointCoup
     l.upper = l.bounded ? std::min(l.upper, hi) : hi;
     l.bounded = true;
     if (l.lower > l.upper)
-      v.fail(r.mimic, ctx + ": its limits [" + num(mine.lower) + ", " + num(mine.upper) + "] need joint '" + master.name +
-                          "' within [" + num(lo) + ", " + num(hi) + "], outside its own limits [" +
-                          num(before.lower) + ", " + num(before.upper) + "]");
+      v.fail(r.mimic, ctx + ": its limits [" + shortestNumber(mine.lower) + ", " + shortestNumber(mine.upper) + "] need joint '" + master.name +
+                          "' within [" + shortestNumber(lo) + ", " + shortestNumber(hi) + "], outside its own limits [" +
+                          shortestNumber(before.lower) + ", " + shortestNumber(before.upper) + "]");
   }
   if (hasVelocityLimit(mine)) master.limits.velocity = std::min(master.limits.velocity, mine.velocity / std::abs(a));
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "itasc/io/task_file.hpp"
+#include "itasc/number_text.hpp"  // shortestNumber
 
 namespace itasc {
 
@@ -15,8 +16,5 @@ std::string describeTask(const TaskFile& tf);
 /// Joints (type, limits, velocity limits), mimic couplings, warnings, and the tip's pose and
 /// Jacobian at q = 0.
 std::string describeRobot(const Robot& robot);
-
-/// The shortest decimal form of v that reads back as v ("0.1", "1e+300", "-2.7925268031909272").
-std::string shortestNumber(double v);
 
 }  // namespace itasc
