@@ -171,6 +171,12 @@ check(laser_distance_bounded output_bounds ${CHECKS}/check_output_bounds.py . --
       --tol 1e-5 --require-active --after 1 --served xa,ya,xb,alphab --max-error 1.5e-4)
 check(laser_distance_bounded summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.inequality_active>=1000
       status_counts.task_scaled>=1000)
+# A bounded beam incidence (the derived output b.incidence, at most 20 degrees = 0.349066 rad)
+itasc_example(laser_incidence_bounded)
+check(laser_incidence_bounded output_bounds ${CHECKS}/check_output_bounds.py . --output inc_b --lower 0 --upper 0.3490658504
+      --tol 5e-5 --require-active --after 1 --served xa,ya,xb,alphab --max-error 5e-5)
+check(laser_incidence_bounded summary ${CHECKS}/check_summary.py . status_counts.failed==0 "status_counts.inequality_active>=1000"
+      status_counts.task_scaled==0)
 itasc_example(joint_limits_slow)
 check(joint_limits_slow bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DIR}/models/puma560_narrow_joint4.urdf
       --velocity-factor 0.12 --require-scaled)

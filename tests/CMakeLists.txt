@@ -16,6 +16,7 @@ add_executable(itasc_tests
   unit/test_point_to_point.cpp
   unit/test_references.cpp
   unit/test_feature_health.cpp
+  unit/test_derived_outputs.cpp
   unit/test_controller.cpp
   unit/test_task_file_errors.cpp
   unit/test_estimation.cpp

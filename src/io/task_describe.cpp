@@ -134,6 +134,12 @@ std::string describeTask(const TaskFile& tf) {
     o << "\n    X_o1_o2 = " << primitives(f.chain, names) << "\n    initial:";
     for (int c = 0; c < 6; ++c) o << " " << names[static_cast<std::size_t>(c)] << "=" << fmt("%.6g", f.initial[c]);
     o << "\n";
+    const std::vector<const char*> derived = f.kind->derivedOutputs();
+    if (!derived.empty()) {
+      o << "    derived outputs:";
+      for (const char* d : derived) o << " " << f.name << "." << d;
+      o << "\n";
+    }
   }
   o << "constraints:\n";
   for (const auto& c : t.constraints) {

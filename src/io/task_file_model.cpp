@@ -63,12 +63,19 @@ Output parseOutput(const Node& n, const Task& task) {
   if (o.feature < 0) n.fail("unknown feature '" + s.substr(0, dot) + "'");
   const auto& f = task.features[static_cast<std::size_t>(o.feature)];
   o.coordinate = f.coordinateIndex(s.substr(dot + 1));
-  if (o.coordinate < 0) {
-    std::string list;
-    for (const auto& c : f.coordinate_names) list += (list.empty() ? "" : ", ") + c;
-    n.fail("feature '" + f.name + "' has no coordinate '" + s.substr(dot + 1) + "' (" + list + ")");
-  }
-  return o;
+  if (o.coordinate >= 0) return o;
+  // An output its kind derives from the coordinates (FeatureKind::derivedOutputs).
+  const std::vector<const char*> derived = f.kind->derivedOutputs();
+  for (std::size_t i = 0; i < derived.size(); ++i)
+    if (s.substr(dot + 1) == derived[i]) {
+      o.kind = Output::Kind::Derived;
+      o.derived = static_cast<int>(i);
+      return o;
+    }
+  std::string list;
+  for (const auto& c : f.coordinate_names) list += (list.empty() ? "" : ", ") + c;
+  for (const char* d : derived) list += std::string(", ") + d;
+  n.fail("feature '" + f.name + "' has no coordinate or output '" + s.substr(dot + 1) + "' (" + list + ")");
 }
 
 }  // namespace
@@ -298,12 +305,13 @@ void parseConstraints(const Node& list, Task& task) {
   std::set<std::string> names;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const Node c = list.at(i);
-    c.allowKeys({"name", "output", "trajectory", "gain", "weight", "priority", "bounds", "bounds_gain"});
+    c.allowKeys({"name", "output", "trajectory", "gain", "weight", "priority", "bounds", "bounds_deg", "bounds_gain"});
     Constraint k;
     k.output = parseOutput(c.required("output"), task);
     k.name = c.getString("name", task.outputName(k.output));
     if (!names.insert(k.name).second) c.fail("constraint name '" + k.name + "' is used twice");
-    const bool bounded = c.has("bounds");
+    if (c.has("bounds") && c.has("bounds_deg")) c["bounds_deg"].fail("give bounds or bounds_deg, not both");
+    const bool bounded = c.has("bounds") || c.has("bounds_deg");
     if (!bounded || c.has("trajectory")) k.trajectory = parseTrajectory(c.required("trajectory"));
     k.gain = c.nonNegative("gain", 10.0);
     k.weight = c.positive("weight", 1.0);
@@ -320,7 +328,13 @@ void parseConstraints(const Node& list, Task& task) {
     Constraint b = k;
     b.inequality = true;
     b.gain = c.positive("bounds_gain", c.has("gain") ? k.gain : 10.0);
-    parseBounds(c["bounds"], b.lower, b.upper);
+    if (c.has("bounds")) {
+      parseBounds(c["bounds"], b.lower, b.upper);
+    } else {  // degrees, for an angle output
+      parseBounds(c["bounds_deg"], b.lower, b.upper);
+      b.lower *= M_PI / 180.0;
+      b.upper *= M_PI / 180.0;
+    }
     if (c.has("trajectory")) {
       b.name = k.name + "_bounds";
       if (!names.insert(b.name).second) c.fail("constraint name '" + b.name + "' is used twice");

@@ -43,10 +43,11 @@ FeatureHealth::FeatureHealth(const Task& task) : task_(task) {
   primary_row_.assign(nf, -1);
   for (int i = 0; i < task_.numConstraints(); ++i) {
     const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
-    if (c.output.kind != Output::Kind::Feature) continue;
+    if (c.output.kind == Output::Kind::Joint) continue;
     const std::size_t f = static_cast<std::size_t>(c.output.feature);
-    rows_of_[f].push_back(i);
-    if (c.inequality) continue;  // a bound is never the row a recovery output replaces
+    rows_of_[f].push_back(i);  // a derived output's row too: it leaves with its feature
+    // A bound, or a derived output, is never the row a recovery output replaces.
+    if (c.inequality || c.output.kind == Output::Kind::Derived) continue;
     // The first row at the feature's highest priority (1 is the highest).
     const int p = primary_row_[f];
     if (p < 0 || c.priority < task_.constraints[static_cast<std::size_t>(p)].priority) primary_row_[f] = i;
@@ -79,7 +80,9 @@ bool FeatureHealth::targetInView(const LoopSet& loops, const TaskRows& rows, int
   const LoopData& L = loops.loop(f);
   target_ = L.chif;
   for (int i : rows_of_[static_cast<std::size_t>(f)]) {
-    if (task_.constraints[static_cast<std::size_t>(i)].inequality) continue;  // a bound has no target
+    const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
+    // A bound has no target; a derived output's (a laser's incidence) is not a spot coordinate.
+    if (c.inequality || c.output.kind == Output::Kind::Derived) continue;
     double yd = 0, yd_dot = 0;
     rows.desired(i, t, yd, yd_dot);
     target_[task_.constraints[static_cast<std::size_t>(i)].output.coordinate] = yd;
@@ -146,12 +149,19 @@ void FeatureHealth::update(double t, const LoopSet& loops, TaskRows& rows, const
         auto offset = [&](int i) {
           double yd = 0, yd_dot = 0;
           rows.desired(i, t, yd, yd_dot);
-          return yd - loops.loop(f).chif[task_.constraints[static_cast<std::size_t>(i)].output.coordinate];
+          const Output& o = task_.constraints[static_cast<std::size_t>(i)].output;
+          if (o.kind == Output::Kind::Feature) return yd - loops.loop(f).chif[o.coordinate];
+          double h = 0.0;
+          Vector6 g;
+          fe.kind->derivedOutput(fe, o.derived, loops.loop(f).chif, h, g);
+          return yd - h;
         };
         double L2 = 0;
         for (int i : rows_of_[k]) {
-          if (task_.constraints[static_cast<std::size_t>(i)].inequality) continue;  // a bound has no path
-          const double d = offset(i) * fe.kind->surfaceScale(fe, task_.constraints[static_cast<std::size_t>(i)].output.coordinate);
+          const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
+          // A bound has no path; a derived output does not move the spot along the surface.
+          if (c.inequality || c.output.kind == Output::Kind::Derived) continue;
+          const double d = offset(i) * fe.kind->surfaceScale(fe, c.output.coordinate);
           if (std::isfinite(d)) L2 += d * d;
         }
         const double T = std::max(task_.runtime.rejoin_time, 1.875 * std::sqrt(L2) / task_.runtime.rejoin_speed);

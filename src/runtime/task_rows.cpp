@@ -4,14 +4,30 @@
 #include <cmath>
 #include <limits>
 
+#include "itasc/task/feature_kind.hpp"
+
 namespace itasc {
+
+namespace {
+// A derived output's value and gradient dh/dchi_f (FeatureKind::derivedOutput).
+double derivedValue(const Task& task, const Output& o, const LoopData& L, Vector6& g) {
+  const VirtualKinematicChain& f = task.features[static_cast<std::size_t>(o.feature)];
+  double v = 0.0;
+  f.kind->derivedOutput(f, o.derived, L.chif, v, g);
+  return v;
+}
+}  // namespace
 
 TaskRows::TaskRows(const Task& task) : task_(task) {
   const int m = task_.numConstraints();
   constrained_.assign(static_cast<std::size_t>(task_.numFeatures()), 0);
-  for (const Constraint& c : task_.constraints)
+  for (const Constraint& c : task_.constraints) {
     if (c.output.kind == Output::Kind::Feature)
       constrained_[static_cast<std::size_t>(c.output.feature)] |= static_cast<std::uint8_t>(1u << c.output.coordinate);
+    if (c.output.kind == Output::Kind::Derived)  // the rows of M_q, M_u that its row combines
+      constrained_[static_cast<std::size_t>(c.output.feature)] |=
+          task_.features[static_cast<std::size_t>(c.output.feature)].kind->derivedInputs(c.output.derived);
+  }
   active_.assign(static_cast<std::size_t>(m), 1);
   for (const Constraint& c : task_.constraints) gain_.push_back(c.gain);
   held_.assign(static_cast<std::size_t>(m), 0);
@@ -119,8 +135,13 @@ void TaskRows::outputs(double t, const Eigen::VectorXd& q, const std::vector<Loo
     const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
     double yd_dot = 0;
     if (!c.inequality) target(i, t, yd_[i], yd_dot);
-    y_[i] = c.output.kind == Output::Kind::Feature ? loops[static_cast<std::size_t>(c.output.feature)].chif[c.output.coordinate]
-                                                   : q[c.output.joint];
+    Vector6 g;
+    if (c.output.kind == Output::Kind::Feature)
+      y_[i] = loops[static_cast<std::size_t>(c.output.feature)].chif[c.output.coordinate];
+    else if (c.output.kind == Output::Kind::Derived)
+      y_[i] = derivedValue(task_, c.output, loops[static_cast<std::size_t>(c.output.feature)], g);
+    else
+      y_[i] = q[c.output.joint];
     if (c.inequality) yd_[i] = std::clamp(y_[i], c.lower, c.upper);
   }
 }
@@ -139,6 +160,20 @@ void TaskRows::assemble(double t, const Eigen::VectorXd& q, const std::vector<Lo
       // B chiudot, B = C_f J_f^-1 J_u (no uncertainty coordinates: M_u has no columns, and a row
       // of its null data would be pointer arithmetic on null)
       if (L.Mu.cols() > 0) bu = -L.Mu.row(c.output.coordinate).dot(chiu_dot);
+    } else if (c.output.kind == Output::Kind::Derived) {
+      // y = h(chi_f): A = (dh/dchi_f)^T M_q, B chiudot = -(dh/dchi_f)^T M_u chiudot, over the
+      // coordinates h reads (the only rows of M_q, M_u computed for it).
+      const LoopData& L = loops[static_cast<std::size_t>(c.output.feature)];
+      Vector6 g;
+      y_[i] = derivedValue(task_, c.output, L, g);
+      const std::uint8_t reads =
+          task_.features[static_cast<std::size_t>(c.output.feature)].kind->derivedInputs(c.output.derived);
+      A_.row(i).setZero();
+      for (int k = 0; k < 6; ++k) {
+        if (!(reads & (1u << k)) || g[k] == 0.0) continue;
+        A_.row(i) += g[k] * L.Mq.row(k);
+        if (L.Mu.cols() > 0) bu -= g[k] * L.Mu.row(k).dot(chiu_dot);
+      }
     } else {
       y_[i] = q[c.output.joint];
       A_.row(i).setZero();

@@ -99,7 +99,6 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
     L.Atil.resize(m, n_);
     L.tmp.resize(n_, n_);
     L.bhat.resize(m);
-    L.bsave.resize(m);
     L.r.resize(m);
     // The decomposition's size: the rows' m x m, or the joints' n x n for a level that can
     // hold more rows than joints (the normal form).
@@ -110,6 +109,7 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
     L.C.resize(m, m);
     L.UtA.resize(d, n_);
     L.coef.resize(std::max(m, n_));
+    L.coef_b.resize(std::max(m, n_));
     L.Utr.resize(d);
     L.ev.resize(d);
     levels_.push_back(std::move(L));
@@ -121,12 +121,11 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
   dx_.resize(n_);
   g_.resize(n_);
   N_.setIdentity(n_, n_);  // stays so with one level (the unbounded solve)
-  for (Eigen::VectorXd* v : {&xlo_, &xhi_, &x_prev_, &x1_, &c_, &best_c_, &dw_, &evw_, &tw_}) v->setZero(n_);
-  for (Eigen::MatrixXd* M : {&N_prev_, &NW_, &Gw_, &Uw_}) M->setZero(n_, n_);
+  for (Eigen::VectorXd* v : {&xlo_, &xhi_, &x_prev_, &x1_, &beta_, &best_a_, &best_beta_}) v->setZero(n_);
+  for (Eigen::MatrixXd* M : {&N_prev_, &best_N_}) M->setZero(n_, n_);
   const int nb = n_ + static_cast<int>(ineq_row_.size());  // bounds: joints and inequality rows
   fix_.assign(static_cast<std::size_t>(nb), 0);
-  best_fix_ = fix_;
-  for (Eigen::VectorXd* v : {&c_, &best_c_, &dw_, &evw_, &tw_}) v->setZero(nb);
+  for (Eigen::VectorXd* v : {&c_, &dw_, &evw_, &tw_}) v->setZero(nb);
   NW_.setZero(n_, nb);
   Gw_.setZero(nb, nb);
   Uw_.setZero(nb, nb);
@@ -162,6 +161,7 @@ bool VelocitySolver::solveWellConditioned(Level& L, int m, double eps, double to
   backwardSubstitute(C, coef);
   dx_.noalias() = Atil.transpose().lazyProduct(coef);
   x_ += dx_;
+  beta_pending_ = want_beta_ ? 1 : 0;  // computed by levelBeta where the bounded solve needs it
   // The level's residual after its own solution (lower levels cannot change it).
   r = head<kFull>(L.bhat, m);
   r.noalias() -= topRows<kFull>(L.Ahat, m).lazyProduct(x_);
@@ -245,6 +245,11 @@ int VelocitySolver::solveByEigen(Level& L, int m, int dof, SolveReport& rep, boo
     dx_.noalias() = UtA.transpose().lazyProduct(coef);
   }
   x_ += dx_;
+  // beta is left to levelBeta: U, A~ and the damping stay as they are until the next solve.
+  L.eig_lambda2 = lambda2;
+  L.eig_zero2 = zero2;
+  L.eig_meaningful = meaningful;
+  beta_pending_ = want_beta_ ? 2 : 0;
 
   // The level's residual after its own solution (lower levels cannot change it).
   r = L.bhat.head(m);
@@ -296,6 +301,43 @@ int VelocitySolver::solveLevel(Level& L, int m, int dof, bool first, bool last, 
     if (rep.worst_level == 0) rep.worst_level = L.priority;
   }
   return rank;
+}
+
+const Eigen::VectorXd& VelocitySolver::levelBeta(Level& L, int m) {
+  auto Atil = L.Atil.topRows(m);
+  if (beta_pending_ == 1) {  // the fast path's factor G = C C^T is still in L.C: beta = A~^T G^-1 b^
+    auto cb = L.coef_b.head(m);
+    cb = L.bhat.head(m);
+    const auto C = L.C.topLeftCorner(m, m);
+    forwardSubstitute(C, cb);
+    backwardSubstitute(C, cb);
+    beta_.noalias() = Atil.transpose().lazyProduct(cb);
+  } else if (beta_pending_ == 2) {  // the eigen path's U and damping, as solveByEigen applied them to r
+    const bool normal = m > n_;
+    const int d = normal ? n_ : m;
+    const auto U = L.U.topLeftCorner(d, d);
+    const auto ev = L.ev.head(d);
+    auto cb = L.coef_b.head(d);
+    auto Utb = L.Utr.head(d);
+    if (normal) {
+      g_.noalias() = Atil.transpose().lazyProduct(L.bhat.head(m));
+      Utb.noalias() = U.transpose().lazyProduct(g_);
+    } else {
+      Utb.noalias() = U.transpose().lazyProduct(L.bhat.head(m));
+    }
+    for (int i = 0; i < d; ++i) {
+      const double si2 = (i >= d - L.eig_meaningful && ev[i] > L.eig_zero2) ? ev[i] : 0.0, den = si2 + L.eig_lambda2;
+      cb[i] = (si2 > 0 && den > 0) ? Utb[i] / den : 0.0;
+    }
+    if (normal) {
+      beta_.noalias() = U.lazyProduct(cb);
+    } else {
+      g_.head(d).noalias() = U.lazyProduct(cb);  // A~^T U diag(1 / (s^2 + lambda^2)) U^T b^ (d = m)
+      beta_.noalias() = Atil.transpose().lazyProduct(g_.head(m));
+    }
+  }
+  beta_pending_ = 0;
+  return beta_;
 }
 
 bool VelocitySolver::setWeight(int row, double weight) {

@@ -145,8 +145,9 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
   x_prev_ = x_;
   if (!last) N_prev_ = N_;
   nfix_ = 0;
-  int best_nfix = -1, rank0 = -1;
+  int best_nfix = -1, rank0 = -1, best_taken = 0;
   double best_s = -1.0;
+  SolveReport best_trial;
   for (; nfix_ < nseed_; ++nfix_) {
     fix_[static_cast<std::size_t>(nfix_)] = seed_[static_cast<std::size_t>(nfix_)];
     c_[nfix_] = seed_c_[nfix_];
@@ -160,7 +161,9 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
     SolveReport trial;
     trial.sigma_min = 1e300;
     const int rank_w = pass == 0 && nfix_ == 0 ? 0 : saturate();  // x_ and N_ are the state before
+    want_beta_ = true;
     const int rank = level(first && nfix_ == 0, dof - rank_w, trial);
+    want_beta_ = false;
 
     if (rank0 < 0) rank0 = rank;
     // This saturation costs the level rank: take the best found. Where the state before the
@@ -176,19 +179,16 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
       return rank_w + rank;
     }
     if (pass == 0 && last) N_prev_ = N_;  // unchanged by the last level's solve
-    // x(0) = a, the same level with a zero target: beta = x(1) - a.
+    // x(0) = a, the same level with a zero target. The level's solve is linear in its target
+    // (x(s) = x~ + A~^#(lambda) (s b^ - A^ x~), the damping set by A~ alone), so a = x(1) - beta
+    // with beta = A~^#(lambda) b^, which the solve computed beside x(1).
     x1_ = x_;
     if (m == 0) {
       // no target: a = x(1)
     } else if (first && nfix_ == 0) {
       x_.setZero();  // the first level from x = 0 with a zero target: a = 0
     } else {
-      L.bsave.head(m) = L.bhat.head(m);
-      L.bhat.head(m).setZero();
-      (void)saturate();
-      SolveReport scratch;
-      (void)runLevel(L, m, dof - rank_w, false, true, scratch);
-      L.bhat.head(m) = L.bsave.head(m);
+      x_ -= levelBeta(L, m);
     }
     // The largest s in [0, 1] with a + s beta in the bounds over the joints that are free,
     // and the joint that limits it (critical), with the bound it crosses.
@@ -222,10 +222,15 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
       if (key < 1.0 && key < crit_s) crit_s = key, crit = i, crit_c = cross;
     }
     if (s_lo <= s_hi && s_hi > best_s) {
+      // The best pass so far: its saturated set, its a and beta, and the projector its level
+      // left (x(s) = a + s beta is the level solved at s b^ with the same A~ and damping).
       best_s = s_hi;
       best_nfix = nfix_;
-      std::copy(fix_.begin(), fix_.begin() + nfix_, best_fix_.begin());
-      best_c_.head(nfix_) = c_.head(nfix_);
+      best_taken = rank_w + rank;
+      best_trial = trial;
+      best_a_ = x_;
+      best_beta_ = x1_ - x_;
+      if (!last) best_N_ = N_;
     }
     if (crit < 0) break;  // violated only through W (rounding): nothing left to saturate
     fix_[static_cast<std::size_t>(nfix_)] = crit;
@@ -236,22 +241,33 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
   // whose zero target would undo, against the bounds, what the levels above did), the level
   // stands still: x stays x_{k-1} (inside the bounds), it is reported at scale 0, and the
   // levels below keep to its null space all the same.
+  // The saturated set only grew over the passes: the best one is a prefix of fix_.
   const bool feasible = best_nfix >= 0;
   const double s = feasible ? std::max(best_s, 0.0) : 0.0;
   nfix_ = feasible ? best_nfix : 0;
-  if (feasible) {
-    std::copy(best_fix_.begin(), best_fix_.begin() + nfix_, fix_.begin());
-    c_.head(nfix_) = best_c_.head(nfix_);
-  }
-  const int rank_w = saturate();
-  if (feasible) {
-    L.bhat.head(m) *= s;
-  } else {
-    L.bhat.head(m).noalias() = L.Ahat.topRows(m).lazyProduct(x_prev_);  // a zero residual: no step
-  }
   SolveReport fin;
-  fin.sigma_min = 1e300;
-  const int rank = level(first && nfix_ == 0, dof - rank_w, fin);
+  int taken = 0;
+  if (feasible) {
+    // The best pass at scale s: x = a + s beta, its projector, its level's report (damping,
+    // sigma_min: the same A~); achieved as far as its residual at s b^ says.
+    x_ = best_a_;
+    x_.noalias() += s * best_beta_;
+    if (!last) N_ = best_N_;
+    fin = best_trial;
+    fin.level_not_achieved = false;
+    if (m > 0) {
+      L.bhat.head(m) *= s;
+      L.r.head(m) = L.bhat.head(m);
+      L.r.head(m).noalias() -= L.Ahat.topRows(m).lazyProduct(x_);
+      fin.level_not_achieved = L.r.head(m).cwiseAbs().maxCoeff() > opt_.residual_tolerance;
+    }
+    taken = best_taken;
+  } else {
+    const int rank_w = saturate();
+    L.bhat.head(m).noalias() = L.Ahat.topRows(m).lazyProduct(x_prev_);  // a zero residual: no step
+    fin.sigma_min = 1e300;
+    taken = rank_w + level(first && nfix_ == 0, dof - rank_w, fin);
+  }
   if (m == 0) {
     // inequality rows only: they could not all be held (the level stands still)
     fin.level_not_achieved = !feasible;
@@ -264,7 +280,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
   fin.level_not_achieved |= !saturatedInequalitiesHeld();
   merge(fin, L.priority, rep);
   countSaturated(rep);
-  return rank_w + rank;
+  return taken;
 }
 
 void VelocitySolver::countSaturated(SolveReport& rep) const {

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "itasc/error.hpp"
+#include "itasc/task/feature_kind.hpp"
 
 namespace itasc {
 
@@ -26,6 +27,7 @@ int Task::featureIndex(const std::string& n) const {
 std::string Task::outputName(const Output& o) const {
   if (o.kind == Output::Kind::Joint) return "joint:" + robot.joints()[static_cast<std::size_t>(o.joint)].name;
   const auto& f = features[static_cast<std::size_t>(o.feature)];
+  if (o.kind == Output::Kind::Derived) return f.name + "." + f.kind->derivedOutputs()[static_cast<std::size_t>(o.derived)];
   return f.name + "." + f.coordinate_names[static_cast<std::size_t>(o.coordinate)];
 }
 
@@ -153,6 +155,10 @@ std::optional<TaskProblem> taskProblem(const Task& t) {
     if (c.output.kind == Output::Kind::Feature &&
         (c.output.feature < 0 || c.output.feature >= t.numFeatures() || c.output.coordinate < 0 || c.output.coordinate > 5))
       return problem(at("constraints", i), "constraint '" + c.name + "' has an invalid feature output");
+    if (c.output.kind == Output::Kind::Derived &&
+        (c.output.feature < 0 || c.output.feature >= t.numFeatures() || c.output.derived < 0 ||
+         c.output.derived >= static_cast<int>(t.features[static_cast<std::size_t>(c.output.feature)].kind->derivedOutputs().size())))
+      return problem(at("constraints", i), "constraint '" + c.name + "' has an invalid derived output");
     if (c.output.kind == Output::Kind::Joint && (c.output.joint < 0 || c.output.joint >= t.numJoints()))
       return problem(at("constraints", i), "constraint '" + c.name + "' has an invalid joint output");
     if (!(c.weight > 0) || !std::isfinite(c.weight)) return problem(at("constraints", i) + ".weight", "must be positive");

@@ -79,7 +79,7 @@ const std::vector<BadTask>& goodMessages() {
       {"unknown_parent_link", 20, "objects.laser_a.parent", {"link 'wrist' is not on the robot's chain"}},
       {"unknown_feature_object", 27, "features.a.o2", {"unknown object 'laser_b'"}},
       {"unknown_output_feature", 36, "constraints[1].output", {"unknown feature 'b'"}},
-      {"unknown_output_coordinate", 37, "constraints[1].output", {"feature 'a' has no coordinate 'alpha'"}},
+      {"unknown_output_coordinate", 37, "constraints[1].output", {"feature 'a' has no coordinate or output 'alpha'"}},
       {"unknown_output_joint", 36, "constraints[1].output", {"unknown joint 'joint7'"}},
       {"unknown_uncertainty_coordinate", 19, "objects.plane.frame[2].ry", {"unknown uncertainty coordinate 'beta_a'"}},
       {"unknown_initial_coordinate", 28, "features.a.initial.alpha", {"feature 'a' has no coordinate 'alpha'"}},
@@ -107,6 +107,8 @@ const std::vector<BadTask>& goodMessages() {
       {"bounds_not_a_number", 37, "constraints[1].bounds[1]", {"expected a number, got 'far'"}},
       {"bounds_wrong_length", 37, "constraints[1].bounds", {"expected [lower, upper]"}},
       {"bounds_gain_zero", 38, "constraints[1].bounds_gain", {"must be positive, got 0"}},
+      {"bounds_and_bounds_deg", 38, "constraints[1].bounds_deg", {"give bounds or bounds_deg, not both"}},
+      {"measurement_of_derived_output", 40, "measurements[0].of", {"a measurement is a feature coordinate"}},
       {"both_angle_forms", 14, "uncertainty[1]", {"give 'value' or 'value_deg', not both"}},
       {"estimated_without_sigma", 13, "uncertainty[0]", {"an estimated coordinate needs 'sigma'"}},
       {"not_a_bool", 13, "uncertainty[0].estimated", {"expected true or false, got 'maybe'"}},
@@ -375,6 +377,15 @@ TEST(TaskFile, BoundsOneSidedAndBesideATrajectory) {
   EXPECT_THROW(with("bounds: [~, .inf]"), ConfigError);      // no finite bound
   EXPECT_THROW(with("bounds: [.inf, 0.3]"), ConfigError);    // a lower bound of +inf
   EXPECT_THROW(with("bounds: [0.2, 0.3]\n    bounds_gain: -1"), ConfigError);
+  // bounds_deg: degrees, for an angle output; here on the derived output a.incidence.
+  std::string inc = text;
+  inc.replace(inc.find("output: a.z"), std::string("output: a.z").size(), "output: a.incidence");
+  inc.replace(inc.find("bounds: [0.8, 0.2]"), std::string("bounds: [0.8, 0.2]").size(), "bounds_deg: [null, 30]");
+  t = parseTaskFile(inc, "incidence.yaml", dir).task;
+  EXPECT_EQ(t.constraints[1].output.kind, Output::Kind::Derived);
+  EXPECT_EQ(t.outputName(t.constraints[1].output), "a.incidence");
+  EXPECT_EQ(t.constraints[1].name, "za");
+  EXPECT_DOUBLE_EQ(t.constraints[1].upper, 30.0 * M_PI / 180.0);
 }
 
 TEST(TaskFile, TheLaserTracingExampleLoads) {

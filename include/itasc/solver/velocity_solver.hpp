@@ -61,7 +61,14 @@
 // space of the higher ones, and a level that cannot be served within the bounds is scaled
 // (SolveReport::scale, scaled_level), not traded against the levels below. Where no bound is
 // reached, the result is that of the unbounded solve, bit for bit. At most n + 1 passes per
-// level, each one or two level solves; nothing allocates.
+// level, each one saturation and one level solve; nothing allocates. The level's solve is
+// linear in its target, x(s) = x~ + A~^#(lambda) (s b^ - A^ x~) with lambda set by A~ alone, so
+// x(0) = x(1) - beta with beta = A~^#(lambda) b^ from the same factorisation (no second solve),
+// and the level's result at the best s is a + s beta with the projector that pass left (no
+// final solve). (A sequential rank-1 update of x~ and Nbar per new bound, cheaper than the
+// batch formula above, was tried and dropped: where W's rows are nearly dependent in the null
+// space, it steps by 1/(c_b Nbar c_b^T) along a direction the batch pseudoinverse cuts off, and
+// the bounded incidence example of docs/design.md 11d then lost its priority-1 paths.)
 //
 // Inequality rows (output bounds; the constructor's `inequality` mask, the bounded solve's
 // row_lower, row_upper): row i asks row_lower_i <= A_i qdot <= row_upper_i instead of
@@ -168,11 +175,14 @@ class VelocitySolver {
     // The active rows are packed at the top: Ahat, Atil (m x n), bhat, r (m). G, U, work, ev:
     // the decomposition, d x d with d = min(m, n) (rows form, or the normal form when m > n).
     Eigen::MatrixXd Ahat, Atil, G, UtA, tmp;
-    Eigen::VectorXd bhat, r, coef, Utr, ev, bsave;
+    Eigen::VectorXd bhat, r, coef, coef_b, Utr, ev;
     Eigen::MatrixXd U;  // eigenvectors of G (symmetricEigen: no allocation); the next solve's warm start
     Eigen::MatrixXd work;
     Eigen::MatrixXd C;  // Cholesky factor of G (fast path)
     int warm = 0;       // U holds the last solve's eigenvectors, of this size (0: none)
+    // The eigen path's damping and rank decisions of the last solve (for levelBeta).
+    double eig_lambda2 = 0.0, eig_zero2 = 0.0;
+    int eig_meaningful = 0;
   };
   /// The well-conditioned fast path of one level with m active rows (G = A~ A~^T formed, r
   /// set): true if taken (x_, N_ and L.r updated), false if the level needs the eigen-decomposition.
@@ -188,6 +198,9 @@ class VelocitySolver {
   int solveByEigen(Level& L, int m, int dof, SolveReport& rep, bool last, bool formed);
   /// Packs the level's active rows of (A, b) at the top of its workspaces; returns their number.
   int packLevel(Level& L, const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active);
+  /// beta = A~^#(lambda) b^ of the level just solved with want_beta_ set (the fast path
+  /// leaves it to be computed here, from its factor, only where a bound is crossed).
+  const Eigen::VectorXd& levelBeta(Level& L, int m);
   /// solveLevel<kFull> for m active rows of L.
   int runLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep);
   /// The bounded solve's level (SNS); returns the freedom it takes: its rank plus the rank of
@@ -224,12 +237,15 @@ class VelocitySolver {
   std::vector<std::pair<int, int>> row_place_;  // row -> (level, index within it)
   Eigen::VectorXd inv_sqrt_wq_, vmax_, x_, dx_, g_;
   Eigen::MatrixXd N_;
-  // The bounded solve: bounds in x, the state before the level, x(1), x(0), the saturated set
-  // W of the level (joints fix_, bound values c_) and the best one found, and the small
-  // decomposition of N(W, W).
-  Eigen::VectorXd sqrt_wq_, xlo_, xhi_, x_prev_, x1_, c_, best_c_, dw_, evw_, tw_;
-  Eigen::MatrixXd N_prev_, NW_, Gw_, Uw_;
-  std::vector<int> fix_, best_fix_;
+  // The bounded solve: bounds in x, the state before the level, x(1), the saturated set W of
+  // the level (joints fix_, bound values c_) and the best pass found (its a, beta and the
+  // projector its level left), the small decomposition of N(W, W); beta_ = A~^#(lambda) b^,
+  // the level's response to its target, computed by the level solve when want_beta_ is set.
+  Eigen::VectorXd sqrt_wq_, xlo_, xhi_, x_prev_, x1_, c_, dw_, evw_, tw_, beta_, best_a_, best_beta_;
+  Eigen::MatrixXd N_prev_, NW_, Gw_, Uw_, best_N_;
+  std::vector<int> fix_;
+  bool want_beta_ = false;
+  int beta_pending_ = 0;  // beta of the level just solved still to compute: 1 fast path, 2 eigen path
   // Inequality rows, ordered by level: g -> row of A; per level k, the inequalities of the
   // levels up to k are g < ineq_end_[k]; their rows C = A_i W_q^-1/2 and bounds of this solve,
   // whether each counts (active, some finite bound), and np_ = the prefix of the current level.

@@ -79,6 +79,22 @@ class FeatureKind {
   /// What `describe` adds after the objects (e.g. ", radius 0.285").
   virtual std::string describeParameters(const VirtualKinematicChain&) const { return ""; }
 
+  /// Outputs derived from the feature's coordinates, y = h(chi_f), beside the coordinates
+  /// themselves (task file: `<feature>.<name>`, e.g. a laser's `incidence`): their names.
+  /// Configuration time.
+  virtual std::vector<const char*> derivedOutputs() const { return {}; }
+  /// The coordinates derived output `index` reads (bit i: coordinate i): the rows of M_q and
+  /// M_u that its row needs.
+  virtual std::uint8_t derivedInputs(int /*index*/) const { return 0; }
+  /// Derived output `index` at chi_f: its value and its gradient dh/dchi_f (zero in the
+  /// coordinates it does not read), so that its row is A = (dh/dchi_f)^T M_q and its B term
+  /// -(dh/dchi_f)^T M_u chiudot. In the cycle: no allocation, no exceptions.
+  virtual void derivedOutput(const VirtualKinematicChain&, int /*index*/, const Vector6& /*chif*/, double& value,
+                             Vector6& gradient) const {
+    value = 0.0;
+    gradient.setZero();
+  }
+
   /// The three coordinates whose columns of J_vkc carry an invertible angular block (J_vkc by
   /// 3 x 3 blocks), or {-1, -1, -1}. Default: the VKC's three rotations if it has exactly three.
   virtual std::array<int, 3> angularBlock(const VirtualKinematicChain& f) const;

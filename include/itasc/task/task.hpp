@@ -19,13 +19,16 @@
 
 namespace itasc {
 
-/// An output y_i = C_q q + C_f chi_f (eq. 15, 17): one feature coordinate or one joint.
+/// An output y_i = C_q q + C_f chi_f (eq. 15, 17): one feature coordinate or one joint; or a
+/// function y_i = h(chi_f) of one feature's coordinates that its kind defines
+/// (FeatureKind::derivedOutputs, e.g. a laser's incidence angle), with C_f = dh/dchi_f.
 struct Output {
-  enum class Kind { Feature, Joint };
+  enum class Kind { Feature, Joint, Derived };
   Kind kind = Kind::Feature;
-  int feature = -1;     ///< VKC index (Kind::Feature)
+  int feature = -1;     ///< VKC index (Kind::Feature, Kind::Derived)
   int coordinate = -1;  ///< coordinate index in that VKC, 0..5 (Kind::Feature)
   int joint = -1;       ///< joint index (Kind::Joint)
+  int derived = -1;     ///< index in the kind's derivedOutputs() (Kind::Derived)
 };
 
 /// A constraint y_i = y_d,i(t) with feedback (eq. 22): ydot = ydot_d + K_p (y_d - y).

@@ -3,6 +3,7 @@
 // angles of the beam, the distance z back along it), the closed form (laser_closure.hpp), the
 // front-face rule and the distance reading. Private to src/task/features/.
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -49,6 +50,29 @@ class LaserKind : public FeatureKind {
     return "the laser's spot lies behind the laser (z = " + std::to_string(c[kDistance]) + " m)";
   }
   int sensedCoordinate() const override { return kDistance; }
+
+  // Derived output `incidence` (rad, in [0, pi]): the angle between the reversed beam -d and the
+  // surface's outward normal n at the spot, 0 at normal incidence, pi/2 grazing. With d = z of
+  // f2 = Rx(phi) Ry(theta) e_z in f1 (z of f1 = n, submotion II), cos i = -n.d = -cos(phi) cos(theta)
+  // (psi turns about the beam and leaves it unchanged). With u = cos i,
+  //   di/dphi = -sin(phi) cos(theta) / sin i,   di/dtheta = -cos(phi) sin(theta) / sin i;
+  // the gradient has norm 1 near i = 0 but no limit there (normal incidence is the apex of a
+  // cone): at sin i below 1e-12 it is set to 0. So bound it from above ("below 30 degrees") or
+  // track an angle away from 0; a target of exactly 0 has no well-defined row.
+  static constexpr int kIncidence = 0;
+  std::vector<const char*> derivedOutputs() const override { return {"incidence"}; }
+  std::uint8_t derivedInputs(int) const override { return (1u << 2) | (1u << 3); }
+  void derivedOutput(const VirtualKinematicChain&, int, const Vector6& c, double& value, Vector6& g) const override {
+    const double cp = std::cos(c[2]), sp = std::sin(c[2]), ct = std::cos(c[3]), st = std::sin(c[3]);
+    const double u = std::clamp(-cp * ct, -1.0, 1.0);
+    value = std::acos(u);
+    const double sin_i = std::sqrt(std::max(0.0, 1.0 - u * u));
+    g.setZero();
+    if (sin_i > 1e-12) {
+      g[2] = -sp * ct / sin_i;
+      g[3] = -cp * st / sin_i;
+    }
+  }
 
   // Re-acquisition (FeatureKind::recovery, targetInView): a lost beam is steered back until it
   // meets the surface at kRecoveryIncidence from the normal; a lost feature re-enters once its

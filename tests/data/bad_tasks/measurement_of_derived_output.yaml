@@ -1,0 +1,42 @@
+# FAULT: measurements[0] is of a derived output (a.incidence), not a feature coordinate.
+# Otherwise valid: bounds_lower_above_upper.yaml with the bounds in order and a measurement.
+
+name: small_laser_task
+
+robot:
+  urdf: ../../../models/puma560.urdf
+  base: base_link
+  tip: flange
+  q0: [0.252766, 0.881173, -3.18863, 0.0, -0.834136, 3.394359]
+
+uncertainty:
+  - {name: h_a, value: 0.35}
+  - {name: alpha_a, value: 0.0}
+
+objects:
+  plane:
+    frame: [{tz: h_a}, {rx: alpha_a}]
+  laser_a:
+    parent: flange
+    frame: [{xyz: [0, 0, 0.05]}]
+
+features:
+  a:
+    type: laser_on_plane
+    o1: plane
+    o2: laser_a
+    initial: {x: 0.6, y: 0.0, phi: 3.14159, z: 0.3}
+
+constraints:
+  - name: xa
+    output: a.x
+    gain: 20
+    trajectory: {type: sine, amplitude: 0.10, period: 8, offset: 0.6}
+  - name: za
+    output: a.z
+    bounds: [0.2, 0.8]
+
+measurements:
+  - {name: m, of: a.incidence, sigma: 0.001}
+
+simulation: {dt: 0.001, duration: 2}
