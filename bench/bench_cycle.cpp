@@ -1,4 +1,4 @@
-// One control cycle of examples/fig3_plane_barrel.yaml: itasc's Controller::step against the
+// One control cycle of examples/fig3_plane_barrel_paper_ekf.yaml: itasc's Controller::step against the
 // peer stack (KDL + dynamic-size Eigen SVD + BFL's EKF, bench/peer_stack.hpp), and its parts.
 //
 // Both stacks run the same task, configured as a plain EKF (second_order off, one iteration,
@@ -43,7 +43,7 @@ struct Fig3 {
 const Fig3& fig3() {
   static const Fig3 f = [] {
     Fig3 d;
-    d.shipped = loadTaskFile(std::string(ITASC_SOURCE_DIR) + "/examples/fig3_plane_barrel.yaml");
+    d.shipped = loadTaskFile(std::string(ITASC_SOURCE_DIR) + "/examples/fig3_plane_barrel_paper_ekf.yaml");
     d.plain = plainEkfTask(d.shipped.task);
     d.plain_ukf = d.plain;
     d.plain_ukf.estimator.type = EstimatorOptions::Type::Ukf;

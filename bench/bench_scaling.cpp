@@ -18,7 +18,7 @@
 //     and the model's errors; where they outnumber the joints (2N > 7) the first laser of
 //     each surface weighs 1 and the others 0.25.
 //   * one distance measurement (z) per laser, sigma 0.5 mm; the uncertainty, its errors and
-//     the fading of fig3_plane_barrel.yaml.
+//     the fading of fig3_plane_barrel_paper_ekf.yaml.
 // States: the simulator (itasc::Simulator: the true world, readings by ray casting with seeded
 // noise, q integrated along the commanded qdot) runs the task as written (fading, automatic
 // second-order terms) and kStates consecutive cycles are recorded from t = 2 s, as for
@@ -49,7 +49,7 @@ namespace {
 constexpr int kStates = 500;
 constexpr double kTStart = 2.0;
 constexpr double kBarrelRadius = 0.285;
-// The truth and the initial estimates of fig3_plane_barrel.yaml.
+// The truth and the initial estimates of fig3_plane_barrel_paper_ekf.yaml.
 constexpr double kHTrue = 0.35, kHEst = 0.05, kXuTrue = 1.3, kXuEst = 1.5, kYuTrue = 0.0, kYuEst = 0.1;
 // The flange's reference motion (world): x and y of the plane's spots, height of the barrel's.
 constexpr double kAx = 0.08, kTx = 8.0, kAy = 0.06, kTy = 4.0, kAz = 0.04, kTz = 8.0 / 3.0;

@@ -1,6 +1,6 @@
 #pragma once
 // A peer stack from Debian packages doing the work of one itasc cycle (Controller::step) of a
-// laser-tracing task with estimation, e.g. examples/fig3_plane_barrel.yaml:
+// laser-tracing task with estimation, e.g. examples/fig3_plane_barrel_paper_ekf.yaml:
 //
 //   KDL (orocos-kdl)   robot FK and Jacobians (ChainFkSolverPos_recursive, ChainJntToJacSolver);
 //                      each VKC (6 virtual joints) and each object-frame chain as a KDL chain

@@ -32,7 +32,7 @@ import numpy as np
 import itasc
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-TASK = ROOT / "examples/fig3_plane_barrel.yaml"
+TASK = ROOT / "examples/fig3_plane_barrel_paper_ekf.yaml"
 
 
 def cli_run(cli, out, seed=7):

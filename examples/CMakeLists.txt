@@ -48,6 +48,13 @@ check(fig3_plane_barrel estimates ${CHECKS}/check_estimates.py . --from 8 --leng
 check(fig3_plane_barrel spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
 check(fig3_plane_barrel summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
 
+# The same task with the paper's own estimator, the fading EKF (the README's main job before
+# the study's defaults): the same expectations.
+itasc_example(fig3_plane_barrel_paper_ekf)
+check(fig3_plane_barrel_paper_ekf estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})
+check(fig3_plane_barrel_paper_ekf spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
+check(fig3_plane_barrel_paper_ekf summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
+
 # fig3's estimation on the 7-DOF iiwa (the geometry study's second robot): the same expectations.
 itasc_example(fig3_plane_barrel_iiwa)
 check(fig3_plane_barrel_iiwa estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3 --angle-tol-deg 0.3 ${PLANE_ANGLES})
@@ -65,9 +72,9 @@ add_test(NAME example.fig3_plane_barrel_ukf.check_type
          COMMAND itasc_cli check ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel_ukf.yaml)
 set_tests_properties(example.fig3_plane_barrel_ukf.check_type PROPERTIES LABELS example
                      PASS_REGULAR_EXPRESSION "estimator: type ukf \\(unscented Kalman filter")
-add_test(NAME example.fig3_plane_barrel.check_type
-         COMMAND itasc_cli check ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel.yaml)
-set_tests_properties(example.fig3_plane_barrel.check_type PROPERTIES LABELS example
+add_test(NAME example.fig3_plane_barrel_paper_ekf.check_type
+         COMMAND itasc_cli check ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel_paper_ekf.yaml)
+set_tests_properties(example.fig3_plane_barrel_paper_ekf.check_type PROPERTIES LABELS example
                      PASS_REGULAR_EXPRESSION "estimator: type ekf \\(extended Kalman filter\\)")
 
 # fig3 with the sliding-window smoother (estimator.type smoother, issue 12 item 4): the EKF's

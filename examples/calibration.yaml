@@ -1,5 +1,5 @@
 # External calibration of the lasers (section III-C, eq. 10): while both lasers trace their
-# paths on a plane and a barrel of known pose, the filter estimates the five mounting
+# paths on a plane and a barrel of known pose, the estimator estimates the five mounting
 # parameters of each laser (x_l, y_l, z_l, phi_l, theta_l) from the two laser distances.
 name: calibration
 
@@ -68,5 +68,9 @@ constraints:               # eq. (12) with feedback, eq. (22)
 measurements:
   - {name: z1, of: a.z, sigma: 0.0005, min_range: 0.05, max_range: 2.0}
   - {name: z2, of: b.z, sigma: 0.0005, min_range: 0.05, max_range: 2.0}
+
+# The estimator that won the study (docs/estimation.md, "Defaults from the study"): the
+# sliding-window smoother with the divergence monitor. The paper's EKF: delete this line.
+estimator: {type: smoother, window: 50, iterations: 2, divergence_window: 1000}
 
 simulation: {dt: 0.001, duration: 30, seed: 2}

@@ -1,7 +1,10 @@
 # The paper's simulation (section VI, Fig. 3): the laser tracing task of
 # laser_tracing_known.yaml while estimating the plane's height and tilt (h^a, alpha^a, beta^a)
-# and the barrel's position (x_u^b, y_u^b) from the two laser distances, with an extended
-# Kalman filter and the paper's fading factors (1.1 for the plane, 1.12 for the barrel).
+# and the barrel's position (x_u^b, y_u^b) from the two laser distances, with the estimator
+# that won the study (docs/estimation.md, "Defaults from the study"): the sliding-window
+# smoother (50 cycles, 2 Gauss-Newton passes per cycle, the paper's fading factors 1.1 for the
+# plane and 1.12 for the barrel as weights on old readings) with the divergence monitor over
+# 1000 cycles. The paper's own fading EKF: fig3_plane_barrel_paper_ekf.yaml.
 # The controller and the estimator see only the estimates; the simulator holds the truth.
 name: fig3_plane_barrel
 
@@ -58,5 +61,10 @@ constraints:               # eq. (12) with feedback, eq. (22)
 measurements:              # eq. (13), (28): the laser distances, Gaussian noise 0.5 mm
   - {name: z1, of: a.z, sigma: 0.0005, min_range: 0.05, max_range: 2.0}
   - {name: z2, of: b.z, sigma: 0.0005, min_range: 0.05, max_range: 2.0}
+
+# The study's winner: re-linearising the last 50 cycles' readings recovers from what the EKF
+# cannot, and the monitor restarts the rare run that locks onto a wrong plane (its readings
+# gated, its innovations beyond chi^2) from the prior covariance around its mean.
+estimator: {type: smoother, window: 50, iterations: 2, divergence_window: 1000}
 
 simulation: {dt: 0.001, duration: 16, seed: 1}

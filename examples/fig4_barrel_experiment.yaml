@@ -1,6 +1,6 @@
 # The paper's experiment (section VI, Fig. 4): the barrel only. Laser b moves back and forth
 # along the world y axis at a fixed height, its beam along the world x axis, while the
-# filter estimates the barrel's position (x_u^b, y_u^b) from initial errors of 0.4 m and
+# estimator estimates the barrel's position (x_u^b, y_u^b) from initial errors of 0.4 m and
 # 0.15 m. As on the real robot, q comes from encoders (quantised and noisy) and the change
 # of q between cycles (a finite difference of encoder values) drives the predictor (eq. 26).
 name: fig4_barrel_experiment
@@ -40,6 +40,10 @@ constraints:               # a fixed pose but for y of the rail frame (= -y of t
 
 measurements:              # the Baumer-like laser distance sensor, 0.5 mm noise
   - {name: z2, of: b.z, sigma: 0.0005, min_range: 0.05, max_range: 2.0}
+
+# The estimator that won the study (docs/estimation.md, "Defaults from the study"): the
+# sliding-window smoother with the divergence monitor. The paper's EKF: delete this line.
+estimator: {type: smoother, window: 50, iterations: 2, divergence_window: 1000}
 
 simulation:
   dt: 0.001

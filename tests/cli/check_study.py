@@ -34,7 +34,7 @@ def fail(msg):
 def small(itasc, src, work):
     out = os.path.join(work, "small")
     shutil.rmtree(out, ignore_errors=True)
-    rc, text = run([itasc, "study", os.path.join(src, "examples/fig3_plane_barrel.yaml"), "--estimators", "ekf,ukf",
+    rc, text = run([itasc, "study", os.path.join(src, "examples/fig3_plane_barrel_paper_ekf.yaml"), "--estimators", "ekf,ukf",
                     "--prior-scale", "1,2", "--runs", "3", "--seed", "5", "--duration", "1", "--jobs", "1", "--out", out])
     print(text)
     if rc != 0:
@@ -64,14 +64,14 @@ def small(itasc, src, work):
                 return [json.loads(line)["initial_estimate_redraws"] for line in f]
         if redraws("ekf") != redraws("ukf"):
             fail(f"unpaired draws at scale {k}")
-    png = os.path.join(out, "study_fig3_plane_barrel.png")
+    png = os.path.join(out, "study_fig3_plane_barrel_paper_ekf.png")
     if not os.path.getsize(png) > 1000:
         fail("no figure")
     print("ok")
 
 
 def geometry(itasc, src, work):
-    for task, name in (("fig3_plane_barrel.yaml", "fig3_plane_barrel"), ("fig3_plane_barrel_iiwa.yaml", "fig3_plane_barrel_iiwa")):
+    for task, name in (("fig3_plane_barrel_paper_ekf.yaml", "fig3_plane_barrel_paper_ekf"), ("fig3_plane_barrel_iiwa.yaml", "fig3_plane_barrel_iiwa")):
         out = os.path.join(work, "geometry_" + name)
         shutil.rmtree(out, ignore_errors=True)
         rc, text = run([itasc, "study", os.path.join(src, "examples", task), "--estimators", "ekf", "--prior-scale", "1",
@@ -92,7 +92,7 @@ def geometry(itasc, src, work):
 
 
 def bad(itasc, src, work):
-    task = os.path.join(src, "examples/fig3_plane_barrel.yaml")
+    task = os.path.join(src, "examples/fig3_plane_barrel_paper_ekf.yaml")
     cases = [
         (["--estimators", "ekf,kalman", "--prior-scale", "1"], "--estimators kalman: "),
         (["--estimators", "ekf+ukf", "--prior-scale", "1"], "a hand-over starts from estimator type particle"),

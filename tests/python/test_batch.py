@@ -14,7 +14,7 @@ def without_timing(runs):
 
 @pytest.fixture(scope="module")
 def task(source):
-    return itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    return itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
 
 
 def test_jobs_do_not_change_results(task):
@@ -28,7 +28,7 @@ def test_jobs_do_not_change_results(task):
 
 
 def test_equals_itasc_batch(task, cli, source, tmp_path):
-    subprocess.run([cli, "batch", str(source / "examples/fig3_plane_barrel.yaml"), "--runs", "2", "--seed", "5",
+    subprocess.run([cli, "batch", str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"), "--runs", "2", "--seed", "5",
                     "--duration", "1", "--jobs", "2", "--out", str(tmp_path)], check=True, capture_output=True)
     ref = [json.loads(l) for l in (tmp_path / "runs.jsonl").read_text().splitlines()]
     assert without_timing(itasc.batch(task, runs=2, seed=5, jobs=2, duration=1.0)) == without_timing(ref)

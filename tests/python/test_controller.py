@@ -61,7 +61,7 @@ def test_linearization(source):
 
 
 def test_estimate_is_a_copy(source):
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     ctrl = itasc.Controller(task)
     e = ctrl.estimate
     assert e.names == task.estimated_names and e.mean.shape == (len(e.names),)
@@ -75,7 +75,7 @@ def test_estimate_is_a_copy(source):
 def test_status_outlives_its_controller_and_simulator(source):
     import gc
 
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     ctrl = itasc.Controller(task)
     _, st1 = ctrl.step(0.0, task.q0)
     sim = itasc.Simulator(task, duration=0.01)
@@ -171,7 +171,7 @@ def test_a_trajectory_callback_without_a_reference_or_raising(source):
 def test_step_reads_contiguous_float64_in_place_and_other_layouts_by_copy(source):
     """A strided view, a float32 array, a list and a big-endian array give the same cycle as a contiguous float64
     array (the no-copy path); the input is not modified."""
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     q0 = np.array(task.q0)
     z = np.array([0.30, 0.37])
     results = []

@@ -9,7 +9,7 @@ import itasc
 
 @pytest.fixture(scope="module")
 def task(source):
-    return itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    return itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
 
 
 @pytest.fixture()

@@ -10,7 +10,7 @@ def rss_bytes():
 
 
 def test_controller_step_does_not_leak(source):
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     plant = itasc.Simulator(task, seed=2, duration=115.0)  # a plant for 115 001 cycles
     ctrl = itasc.Controller(task)
     health = {}

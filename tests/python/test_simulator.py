@@ -39,14 +39,14 @@ def same(a, b, tol=1e-12):
 @pytest.fixture(scope="module")
 def cli_log(cli, source, tmp_path_factory):
     out = tmp_path_factory.mktemp("cli")
-    subprocess.run([cli, "run", str(source / "examples/fig3_plane_barrel.yaml"), "--out", str(out), "--seed", "7",
+    subprocess.run([cli, "run", str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"), "--out", str(out), "--seed", "7",
                     "--quiet"], check=True)
     return read_csv(out / "log.csv")
 
 
 def test_step_loop_equals_itasc_run(cli_log, source):
     header, ref = cli_log
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     sim = itasc.Simulator(task, seed=7)
     records = []
     while not sim.done:
@@ -81,7 +81,7 @@ def test_step_loop_equals_itasc_run(cli_log, source):
 
 def test_run_equals_itasc_run_and_groups(cli_log, source, tmp_path):
     header, ref = cli_log
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     log = itasc.Simulator(task, seed=7, out=str(tmp_path / "run")).run()
     for name in header:
         assert same(log[name], ref[name]), name
@@ -107,7 +107,7 @@ def test_run_equals_itasc_run_and_groups(cli_log, source, tmp_path):
 
 def test_plant_mode_with_own_controller_equals_run(source):
     """A Controller stepped in a Python loop against the Simulator as a plant = the Simulator's own run."""
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     ref = itasc.Simulator(task, seed=3, duration=2.0).run()
     plant = itasc.Simulator(task, seed=3, duration=2.0)
     ctrl = itasc.Controller(task)
@@ -133,7 +133,7 @@ def test_run_and_batch_release_the_gil(source):
     import threading
     import time
 
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     for work in (lambda: itasc.Simulator(task, duration=8.0).run(), lambda: itasc.batch(task, runs=2, jobs=1, duration=4.0)):
         span = []
 

@@ -38,7 +38,7 @@ def test_module_members():
 
 
 def test_class_members(source):
-    task = itasc.load_task(str(source / "examples/fig3_plane_barrel.yaml"))
+    task = itasc.load_task(str(source / "examples/fig3_plane_barrel_paper_ekf.yaml"))
     ctrl = itasc.Controller(task)
     _, status = ctrl.step(0.0, task.q0)
     sim = itasc.Simulator(task, duration=0.003)

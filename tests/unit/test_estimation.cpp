@@ -209,7 +209,7 @@ std::size_t allocationsIn300Cycles(Controller& c, Eigen::VectorXd q) {
 }
 
 TEST(EstimationCycle, ControllerStepWithSecondOrderIteratedUpdatesAllocatesNothing) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
   tf.task.estimator.second_order = EstimatorOptions::SecondOrder::On;
   Controller c(tf.task);
   EXPECT_EQ(allocationsIn300Cycles(c, tf.task.q0), 0u);
@@ -250,7 +250,7 @@ TEST(EstimationCycle, ControllerStepWithTheSmootherAllocatesNothing) {
 
 // A hand-built task gets the task file's rule (startupBatchProblem) from the Controller.
 TEST(StartupBatch, ControllerRefusesCoordinatesThatAreNotStatic) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");  // fading 1.1, 1.12
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");  // fading 1.1, 1.12
   tf.task.estimator.startup_batch = 100;
   try {
     Controller c(tf.task);
@@ -354,7 +354,7 @@ TEST(StartupBatch, EndsAtTheMapOfTheStoredReadingsWithItsCovariance) {
 // through the loops, Controller::hessians) against central second differences of z itself
 // through the whole chain: chi_u -> consistency step -> chi_f -> z = S chi_f.
 TEST(EstimationCycle, MeasurementHessiansEqualSecondDifferencesOfTheWholeChain) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
   Task& task = tf.task;
   task.estimator.second_order = EstimatorOptions::SecondOrder::On;
   task.estimator.iterations = 1;  // the Hessians stay those at the prior mean
@@ -440,7 +440,7 @@ TEST(Batch, InfeasibleInitialEstimatesAreRedrawn) {
 // seed draws from the same stream, so a run whose draws are feasible at K = 1 and K = 2 (no
 // redraw) starts from truth + 2 e instead of truth + e, with covariance 4 P.
 TEST(Batch, PriorScaleMultipliesTheDrawAndTheInitialCovariance) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
   tf.simulation.duration = 0.01;
   int compared = 0;
   for (std::uint64_t seed = 1; seed <= 10 && compared < 3; ++seed) {
@@ -465,7 +465,7 @@ TEST(Batch, PriorScaleMultipliesTheDrawAndTheInitialCovariance) {
 // The batch reports the redraw rate beside the targets: redraws / (redraws + runs), which a
 // wider prior raises (at 5x the paper's errors most draws are infeasible).
 TEST(Batch, PriorScaleReportsTheRedrawRate) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
   tf.simulation.duration = 0.01;
   BatchOptions o;
   o.runs = 20;
@@ -577,7 +577,7 @@ namespace {
 // itasc batch: run i depends on its seed only, so the results do not depend on the number
 // of jobs (the step-time statistics, wall-clock measurements, are left out of the compare).
 TEST(Batch, ResultsAreIdenticalWhateverTheNumberOfJobs) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
   tf.simulation.duration = 0.5;
   auto strip = [](std::string s) {
     const auto a = s.find("\"step_time\"");

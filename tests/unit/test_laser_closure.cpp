@@ -250,7 +250,7 @@ TEST(LaserClosureFallback, MissesAndBackFacesAreLeftToTheIterations) {
 // the estimate, through the finite-difference Hessians of the transient); at 1e-13 and 1e-14 it
 // shrinks with the tolerance.
 TEST(LaserClosureRun, Fig3EqualsTheRunWithGaussNewtonOnly) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
   tf.simulation.duration = 3.0;
   struct Trace {
     std::vector<Eigen::VectorXd> qdot, mean;
@@ -288,7 +288,7 @@ TEST(LaserClosureRun, Fig3EqualsTheRunWithGaussNewtonOnly) {
 // laser a's phi): the closure before the update then writes the angles too, and the run equals
 // one with Gauss-Newton only.
 TEST(LaserClosureRun, MeasuredAnglesAreClosedBeforeTheUpdate) {
-  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
   tf.simulation.duration = 1.0;
   struct Input {
     double t;

@@ -33,7 +33,7 @@ struct Fig3 {
 const Fig3& fig3() {
   static const Fig3 f = [] {
     Fig3 d;
-    d.tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+    d.tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
     d.plain = bench::plainEkfTask(d.tf.task);
     // Every 0.25 s from t = 2 s, then seeded perturbations of each: the prior mean moved by
     // half a standard deviation along P's Cholesky factor, and new reading noise.

@@ -241,7 +241,7 @@ TEST(References, ACallbackWithoutAReferenceKeepsTheLastGoodTarget) {
 // step() takes Eigen::Ref: a driver's buffers mapped in place give the same cycle as VectorXd,
 // with no allocation.
 TEST(References, StepReadsAndWritesMappedBuffersInPlace) {
-  const TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel.yaml");
+  const TaskFile tf = loadTaskFile(sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml");
   Controller a(tf.task), b(tf.task);
   const int n = tf.task.numJoints();
   ASSERT_EQ(n, 6);

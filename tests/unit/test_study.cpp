@@ -19,7 +19,7 @@
 namespace itasc::test {
 namespace {
 
-std::string fig3() { return sourceDir() + "/examples/fig3_plane_barrel.yaml"; }
+std::string fig3() { return sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml"; }
 
 std::string errorOf(const std::function<void()>& f) {
   try {

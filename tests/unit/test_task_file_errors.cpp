@@ -312,7 +312,7 @@ TEST(BadTaskFiles, CliOverridesAreCheckedLikeTheTaskFile) {
 TEST(BadTaskFiles, BatchPriorScaleIsChecked) {
   const fs::path tool = fs::read_symlink("/proc/self/exe").parent_path() / "itasc";
   ASSERT_TRUE(fs::exists(tool)) << tool;
-  const std::string task = sourceDir() + "/examples/fig3_plane_barrel.yaml";
+  const std::string task = sourceDir() + "/examples/fig3_plane_barrel_paper_ekf.yaml";
   for (const char* k : {"0", "-2", "inf"}) {
     const std::string out = "/tmp/itasc_prior_scale_" + std::to_string(::getpid());
     const std::string err = out + ".stderr";

@@ -237,7 +237,7 @@ TEST(RandomWalkModel, PredictGrowsTheCovarianceByQSquaredDtWithoutFading) {
 // process_noise^2 dt between two cycles, that of constant ones not at all, and the mean of a
 // `velocity` coordinate moves by velocity dt.
 TEST(RandomWalkModel, ControllerPredictsWithEachCoordinatesModel) {
-  TaskFile tf = example("fig3_plane_barrel");  // fading groups: plane 1.1, barrel 1.12
+  TaskFile tf = example("fig3_plane_barrel_paper_ekf");  // fading groups: plane 1.1, barrel 1.12
   Task& task = tf.task;
   task.fading_groups.clear();  // no fading: the growth is the process noise's alone
   const int ih = task.uncertaintyIndex("h_a"), ix = task.uncertaintyIndex("xu_b");

@@ -2,7 +2,7 @@
 # those in a browser also `browser`. Where the viewer is off (no npm/node, registry unreachable,
 # sanitizer builds) or chromium is missing, they are reported as skipped (exit 77), never passed.
 set(_vt ${PROJECT_BINARY_DIR}/viewer-test)
-set(_fig3 ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel.yaml)
+set(_fig3 ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel_paper_ekf.yaml)
 
 # Bad input and --log-rate (short runs): with the viewer on or off.
 set(_off "")
