@@ -48,6 +48,15 @@ check(fig3_plane_barrel estimates ${CHECKS}/check_estimates.py . --from 8 --leng
 check(fig3_plane_barrel spots ${CHECKS}/check_spots.py . --after 8 --before 16 --max-rms 5e-4 ${SCENE_SPOTS})
 check(fig3_plane_barrel summary ${CHECKS}/check_summary.py . status_counts.failed==0 measurements.updates_rejected==0)
 
+# The default estimator from 3x the paper's initial errors (docs/estimation.md "Defaults from
+# the study"; 1000 runs there): seeds 1..20 of that study, a regression check (deterministic:
+# the same seeds give the same runs), not a rate. Label statistical (left out of the sanitizer stage).
+add_test(NAME example.fig3_plane_barrel.batch_prior_x3
+         COMMAND ${SYSTEM_PYTHON} ${CHECKS}/check_batch.py $<TARGET_FILE:itasc_cli> ${PROJECT_SOURCE_DIR}/examples/fig3_plane_barrel.yaml
+                 ${PROJECT_BINARY_DIR}/examples/fig3_plane_barrel_batch_x3 --runs 20 --seed 1 --prior-scale 3 --jobs 1
+                 -- "success_rate>=0.95" "ended_held_rate<=0")
+set_tests_properties(example.fig3_plane_barrel.batch_prior_x3 PROPERTIES LABELS "example;statistical")
+
 # The same task with the paper's own estimator, the fading EKF (the README's main job before
 # the study's defaults): the same expectations.
 itasc_example(fig3_plane_barrel_paper_ekf)

@@ -50,8 +50,9 @@ def main(argv):
         colour = f"C{i % 10}"
         rate = [r["success_rate"] for r in rows]
         ci = [wilson(p, r.get("runs", study["runs"])) for p, r in zip(rate, rows)]
-        ax.errorbar(k, [100 * p for p in rate], yerr=[[100 * (p - lo) for p, (lo, _) in zip(rate, ci)],
-                                                      [100 * (hi - p) for p, (_, hi) in zip(rate, ci)]],
+        # At a rate of 0 or 1 the interval's end equals the rate up to rounding: clip at 0.
+        ax.errorbar(k, [100 * p for p in rate], yerr=[[max(0.0, 100 * (p - lo)) for p, (lo, _) in zip(rate, ci)],
+                                                      [max(0.0, 100 * (hi - p)) for p, (_, hi) in zip(rate, ci)]],
                     fmt="o-", color=colour, capsize=3, label=f"{name}: success (95% interval)")
         ax.plot(k, [100 * r["ended_held_rate"] for r in rows], "x:", color=colour, label=f"{name}: ended held")
     ax.set_xlabel("prior scale K (initial estimate drawn from N(truth, (K sigma)^2))")

@@ -11,14 +11,15 @@ def get(d, path):
     return d
 
 
-def main():
-    s = json.load(open(sys.argv[1] + "/summary.json"))
+def check(doc, conditions):
+    """Prints and checks each KEY<op>VALUE of `conditions` on the JSON `doc`: 0 if all hold,
+    1 if one fails, 2 for a malformed condition."""
     ok = True
-    for cond in sys.argv[2:]:
+    for cond in conditions:
         for op in ("<=", ">=", "=="):
             if op in cond:
                 key, ref = cond.split(op)
-                v = get(s, key)
+                v = get(doc, key)
                 r = float(ref)
                 good = v is not None and {"<=": v <= r, ">=": v >= r, "==": v == r}[op]
                 print("%-60s %s %s: %s" % (key, op, ref, "ok (%.6g)" % v if good else "FAIL (%s)" % v))
@@ -28,6 +29,10 @@ def main():
             print("check_summary: bad condition " + cond)
             return 2
     return 0 if ok else 1
+
+
+def main():
+    return check(json.load(open(sys.argv[1] + "/summary.json")), sys.argv[2:])
 
 
 if __name__ == "__main__":
