@@ -252,3 +252,33 @@ TEST(ResetEstimate, FeasibleResetClosesEveryLoopAndInfeasibleOneIsRefused) {
 
 }  // namespace
 }  // namespace itasc::test
+
+namespace itasc::test {
+namespace {
+
+// The monitor's gating test: a window whose readings are more than a tenth gated (and at least
+// 20) is a detection, with the cause "gating"; a consistent window is not; after a detection
+// it waits a whole window.
+TEST(DivergenceMonitor, AWindowMostlyGatedIsADetection) {
+  const int W = 100;
+  DivergenceMonitor m(W, 1e-6);
+  // Two readings per cycle, used, each with NIS 1 (the chi^2(1) mean): consistent.
+  for (int i = 0; i < 5 * W; ++i) ASSERT_EQ(m.update(2.0, 2, 0, 0, false), DivergenceCause::None) << i;
+  // One of the two gated from now on (a wrong plane beside a right barrel): detected once the
+  // window holds 20 gated readings and they exceed a tenth of its readings.
+  int at = -1;
+  for (int i = 0; i < W && at < 0; ++i)
+    if (m.update(1.0, 1, 1, 0, false) == DivergenceCause::Gating) at = i;
+  EXPECT_EQ(at, 20);  // 21 gated of the window's 200 readings: more than a tenth
+  // Held off for a whole window, then detected again as soon as the criterion holds.
+  for (int i = 0; i < W; ++i) ASSERT_EQ(m.update(1.0, 1, 1, 0, false), DivergenceCause::None) << i;
+  EXPECT_EQ(m.update(1.0, 1, 1, 0, false), DivergenceCause::Gating);
+  EXPECT_STREQ(toString(DivergenceCause::Gating), "gating");
+  // Occasional outliers (4 of the window's 200 readings, below the 20) never trigger it.
+  DivergenceMonitor quiet(W, 1e-6);
+  for (int i = 0; i < 20 * W; ++i)
+    ASSERT_EQ(quiet.update(2.0, 2, i % 25 == 0 ? 1 : 0, 0, false), DivergenceCause::None) << i;
+}
+
+}  // namespace
+}  // namespace itasc::test

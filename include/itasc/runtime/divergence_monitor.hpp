@@ -6,6 +6,11 @@
 //    (Wilson-Hilferty: k (1 - 2/(9k) + z_p sqrt(2/(9k)))^3, z_p the normal quantile; within
 //    0.5% of the exact quantile for k >= 20), tested once the window holds at least 20 readings;
 //  * a gate lock-out: the filter had to inflate P to accept a reading (lockout_recoveries);
+//  * gating: more than a tenth of the window's readings (and at least 20) were gated. A
+//    consistent filter gates about 6e-5 of its readings at the default gate of 16 (4 sigma); an
+//    estimate locked onto a wrong mode gates the readings that would tell it so (all of one
+//    laser's, for a wrong plane beside a right barrel: half of them), while the NIS of those it
+//    still uses looks consistent (and the smoother has no lock-out to end that);
 //  * readings that arrive (finite, in range) while their feature's model loop has no physical
 //    solution at the estimate, in every cycle of the window.
 // After a detection the monitor waits a whole window before it tests again. W cycles of ring
@@ -18,13 +23,14 @@
 
 namespace itasc {
 
-enum class DivergenceCause : std::uint8_t { None, Innovations, GateLockout, LoopsAtEstimate };
+enum class DivergenceCause : std::uint8_t { None, Innovations, GateLockout, LoopsAtEstimate, Gating };
 inline const char* toString(DivergenceCause c) {
   switch (c) {
     case DivergenceCause::None: return "none";
     case DivergenceCause::Innovations: return "innovations";
     case DivergenceCause::GateLockout: return "gate_lockout";
     case DivergenceCause::LoopsAtEstimate: return "loops_at_estimate";
+    case DivergenceCause::Gating: return "gating";
   }
   return "?";
 }
@@ -45,19 +51,23 @@ class DivergenceMonitor {
     if (window_ > 0) {
       nis_.assign(static_cast<std::size_t>(window_), 0.0);
       used_.assign(static_cast<std::size_t>(window_), 0);
+      gated_.assign(static_cast<std::size_t>(window_), 0);
     }
   }
   bool enabled() const { return window_ > 0; }
 
-  /// One cycle: the NIS sum and number of the readings used, lock-out recoveries, and whether
-  /// some reading arrived while its model loop failed. Returns the cause of a detection.
-  DivergenceCause update(double nis, int used, int lockouts, bool readings_without_loop) {
+  /// One cycle: the NIS sum and number of the readings used, the readings gated, lock-out
+  /// recoveries, and whether some reading arrived while its model loop failed. Returns the
+  /// cause of a detection.
+  DivergenceCause update(double nis, int used, int gated, int lockouts, bool readings_without_loop) {
     if (window_ <= 0) return DivergenceCause::None;
     const std::size_t k = static_cast<std::size_t>(head_);
     sum_ += nis - nis_[k];
     count_ += used - used_[k];
+    gated_count_ += gated - gated_[k];
     nis_[k] = nis;
     used_[k] = used;
+    gated_[k] = gated;
     head_ = (head_ + 1) % window_;
     no_loop_run_ = readings_without_loop ? no_loop_run_ + 1 : 0;
     if (holdoff_ > 0) {
@@ -68,6 +78,7 @@ class DivergenceMonitor {
     if (lockouts > 0) c = DivergenceCause::GateLockout;
     else if (no_loop_run_ >= window_) c = DivergenceCause::LoopsAtEstimate;
     else if (count_ >= 20 && sum_ > quantile(count_)) c = DivergenceCause::Innovations;
+    else if (gated_count_ >= 20 && 10 * gated_count_ > count_ + gated_count_) c = DivergenceCause::Gating;
     if (c != DivergenceCause::None) restart();
     return c;
   }
@@ -80,17 +91,19 @@ class DivergenceMonitor {
   void restart() {
     for (auto& v : nis_) v = 0.0;
     for (auto& v : used_) v = 0;
+    for (auto& v : gated_) v = 0;
     sum_ = 0.0;
     count_ = 0;
+    gated_count_ = 0;
     no_loop_run_ = 0;
     holdoff_ = window_;
   }
 
  private:
-  int window_ = 0, head_ = 0, count_ = 0, no_loop_run_ = 0, holdoff_ = 0;
+  int window_ = 0, head_ = 0, count_ = 0, gated_count_ = 0, no_loop_run_ = 0, holdoff_ = 0;
   double sum_ = 0.0, z_ = 0.0;
   std::vector<double> nis_;
-  std::vector<int> used_;
+  std::vector<int> used_, gated_;
 };
 
 }  // namespace itasc
