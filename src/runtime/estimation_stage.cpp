@@ -232,7 +232,7 @@ void EstimationStage::correct(const RobotData& robot, const Eigen::VectorXd& q, 
     // loops at its estimate are.
     const bool kalman = estimator_->innovationsChiSquared();
     const DivergenceCause c = monitor_.update(kalman ? st.estimator.nis : 0.0, kalman ? st.estimator.used : 0,
-                                              kalman ? st.estimator.gated : 0,
+                                              kalman && !estimator_->locksOutGating() ? st.estimator.gated : 0,
                                               kalman ? st.estimator.lockout_recoveries : 0, without_loop);
     if (c != DivergenceCause::None) {
       restart_mean_ = estimator_->mean();

@@ -158,6 +158,10 @@ class Estimator {
   /// of freedom as readings used (a Kalman filter's innovations): what the DivergenceMonitor
   /// tests. False for a global search (hypotheses, particles), whose spread is the search's.
   virtual bool innovationsChiSquared() const { return true; }
+  /// True where the estimator ends a run of gated readings itself (the Kalman filters' gate
+  /// lock-out, EstimatorOptions::lockout); where false (the smoother), the DivergenceMonitor
+  /// tests the fraction of readings gated instead.
+  virtual bool locksOutGating() const { return true; }
   /// "ekf", "ukf", "particle", "multi_hypothesis": the estimator.type that builds this
   /// estimator ("particle+ekf" for a hand-over chain).
   virtual const char* name() const = 0;

@@ -44,6 +44,7 @@ class HandOverEstimator final : public Estimator {
   const char* name() const override { return name_.c_str(); }
   bool evaluatesAwayFromMean() const override { return active_->evaluatesAwayFromMean(); }
   bool innovationsChiSquared() const override { return active_->innovationsChiSquared(); }
+  bool locksOutGating() const override { return active_->locksOutGating(); }
   bool mayEvaluateAwayFromMean() const override {
     return first_->mayEvaluateAwayFromMean() || second_->mayEvaluateAwayFromMean();
   }

@@ -80,6 +80,7 @@ class SlidingWindowSmoother final : public Estimator {
   bool restart(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) override;
   const char* name() const override { return "smoother"; }
   int windowSlots() const override { return window_; }
+  bool locksOutGating() const override { return false; }  // no lock-out: the monitor watches the gating
 
   /// Readings' cycles in the window (N), its capacity (W).
   int size() const { return count_; }

@@ -6,7 +6,8 @@
 //    (Wilson-Hilferty: k (1 - 2/(9k) + z_p sqrt(2/(9k)))^3, z_p the normal quantile; within
 //    0.5% of the exact quantile for k >= 20), tested once the window holds at least 20 readings;
 //  * a gate lock-out: the filter had to inflate P to accept a reading (lockout_recoveries);
-//  * gating: more than a tenth of the window's readings (and at least 20) were gated. A
+//  * gating (an estimator without a gate lock-out of its own, Estimator::locksOutGating: the
+//    smoother): more than a tenth of the window's readings (and at least 20) were gated. A
 //    consistent filter gates about 6e-5 of its readings at the default gate of 16 (4 sigma); an
 //    estimate locked onto a wrong mode gates the readings that would tell it so (all of one
 //    laser's, for a wrong plane beside a right barrel: half of them), while the NIS of those it
