@@ -151,10 +151,8 @@ void FeatureHealth::update(double t, const LoopSet& loops, TaskRows& rows, const
           rows.desired(i, t, yd, yd_dot);
           const Output& o = task_.constraints[static_cast<std::size_t>(i)].output;
           if (o.kind == Output::Kind::Feature) return yd - loops.loop(f).chif[o.coordinate];
-          double h = 0.0;
           Vector6 g;
-          fe.kind->derivedOutput(fe, o.derived, loops.loop(f).chif, h, g);
-          return yd - h;
+          return yd - derivedOutputValue(task_, o, loops.loop(f).chif, g);
         };
         double L2 = 0;
         for (int i : rows_of_[k]) {

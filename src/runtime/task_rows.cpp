@@ -8,15 +8,12 @@
 
 namespace itasc {
 
-namespace {
-// A derived output's value and gradient dh/dchi_f (FeatureKind::derivedOutput).
-double derivedValue(const Task& task, const Output& o, const LoopData& L, Vector6& g) {
+double derivedOutputValue(const Task& task, const Output& o, const Vector6& chif, Vector6& gradient) {
   const VirtualKinematicChain& f = task.features[static_cast<std::size_t>(o.feature)];
   double v = 0.0;
-  f.kind->derivedOutput(f, o.derived, L.chif, v, g);
+  f.kind->derivedOutput(f, o.derived, chif, v, gradient);
   return v;
 }
-}  // namespace
 
 TaskRows::TaskRows(const Task& task) : task_(task) {
   const int m = task_.numConstraints();
@@ -135,13 +132,14 @@ void TaskRows::outputs(double t, const Eigen::VectorXd& q, const std::vector<Loo
     const Constraint& c = task_.constraints[static_cast<std::size_t>(i)];
     double yd_dot = 0;
     if (!c.inequality) target(i, t, yd_[i], yd_dot);
-    Vector6 g;
-    if (c.output.kind == Output::Kind::Feature)
+    if (c.output.kind == Output::Kind::Feature) {
       y_[i] = loops[static_cast<std::size_t>(c.output.feature)].chif[c.output.coordinate];
-    else if (c.output.kind == Output::Kind::Derived)
-      y_[i] = derivedValue(task_, c.output, loops[static_cast<std::size_t>(c.output.feature)], g);
-    else
+    } else if (c.output.kind == Output::Kind::Derived) {
+      Vector6 g;
+      y_[i] = derivedOutputValue(task_, c.output, loops[static_cast<std::size_t>(c.output.feature)].chif, g);
+    } else {
       y_[i] = q[c.output.joint];
+    }
     if (c.inequality) yd_[i] = std::clamp(y_[i], c.lower, c.upper);
   }
 }
@@ -165,7 +163,7 @@ void TaskRows::assemble(double t, const Eigen::VectorXd& q, const std::vector<Lo
       // coordinates h reads (the only rows of M_q, M_u computed for it).
       const LoopData& L = loops[static_cast<std::size_t>(c.output.feature)];
       Vector6 g;
-      y_[i] = derivedValue(task_, c.output, L, g);
+      y_[i] = derivedOutputValue(task_, c.output, L.chif, g);
       const std::uint8_t reads =
           task_.features[static_cast<std::size_t>(c.output.feature)].kind->derivedInputs(c.output.derived);
       A_.row(i).setZero();

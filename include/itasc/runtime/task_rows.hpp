@@ -14,6 +14,10 @@
 
 namespace itasc {
 
+/// Derived output o (Output::Kind::Derived) at chi_f: its value h(chi_f), and its gradient
+/// dh/dchi_f into `gradient` (FeatureKind::derivedOutput). No allocation.
+double derivedOutputValue(const Task& task, const Output& o, const Vector6& chif, Vector6& gradient);
+
 class TaskRows {
  public:
   /// Configuration time. `task` must outlive the rows.

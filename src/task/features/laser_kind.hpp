@@ -59,7 +59,6 @@ class LaserKind : public FeatureKind {
   // the gradient has norm 1 near i = 0 but no limit there (normal incidence is the apex of a
   // cone): at sin i below 1e-12 it is set to 0. So bound it from above ("below 30 degrees") or
   // track an angle away from 0; a target of exactly 0 has no well-defined row.
-  static constexpr int kIncidence = 0;
   std::vector<const char*> derivedOutputs() const override { return {"incidence"}; }
   std::uint8_t derivedInputs(int) const override { return (1u << 2) | (1u << 3); }
   void derivedOutput(const VirtualKinematicChain&, int, const Vector6& c, double& value, Vector6& g) const override {
