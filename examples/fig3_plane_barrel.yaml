@@ -2,9 +2,9 @@
 # laser_tracing_known.yaml while estimating the plane's height and tilt (h^a, alpha^a, beta^a)
 # and the barrel's position (x_u^b, y_u^b) from the two laser distances, with the estimator
 # that won the study (docs/estimation.md, "Defaults from the study"): the sliding-window
-# smoother (50 cycles, 2 Gauss-Newton passes per cycle, the paper's fading factors 1.1 for the
-# plane and 1.12 for the barrel as weights on old readings) with the divergence monitor over
-# 1000 cycles. The paper's own fading EKF: fig3_plane_barrel_paper_ekf.yaml.
+# smoother (50 cycles, 2 Gauss-Newton passes per cycle, fading factors 1.5 for the plane (the
+# paper: 1.1) and the paper's 1.12 for the barrel, as weights on old readings) with the
+# divergence monitor over 1000 cycles. The paper's own fading EKF: fig3_plane_barrel_paper_ekf.yaml.
 # The controller and the estimator see only the estimates; the simulator holds the truth.
 name: fig3_plane_barrel
 
@@ -25,8 +25,12 @@ uncertainty:
   - {name: yu_b, value: 0.1, true: 0.0, sigma: 0.1, estimated: true, fading_group: barrel}
 
 # Fading memory (section VI, after Bar-Shalom): each group's covariance grows by lambda per
-# estimator.fading_period (1 s by default), whatever the cycle time.
-fading: {plane: 1.1, barrel: 1.12}
+# estimator.fading_period (1 s by default), whatever the cycle time. The plane's 1.5 (the
+# paper: 1.1) is from the study (docs/estimation.md, "Fading of the plane"): the readings of
+# the first second, folded into the smoother's arrival cost at estimates centimetres and
+# degrees off, leave a bias that a memory of 10 s (1.1) keeps for seconds, with a covariance
+# too small for it; a memory of 2.5 s (1.5) forgets it.
+fading: {plane: 1.5, barrel: 1.12}
 
 objects:
   plane:                   # o1^a = Tz(h) Rx(alpha) Ry(beta), eq. (8); z along the normal, up

@@ -57,6 +57,7 @@ ParticleFilter::ParticleFilter(const Eigen::VectorXd& mean, const Eigen::MatrixX
   H0_.setZero(m, n);
   unseen_.setZero(n, n);
   w_.setZero(N);
+  sqrt_w_.setZero(N);
   logw_.setZero(N);
   ll_.setZero(N);
   llnew_.setZero(N);
@@ -107,25 +108,16 @@ bool ParticleFilter::draw(const Eigen::VectorXd& mean, const Eigen::MatrixXd& co
 }
 
 void ParticleFilter::weightedMoments() {
-  const Eigen::Index n = X_.rows(), N = X_.cols();
-  mean_.setZero();
-  for (Eigen::Index i = 0; i < N; ++i) {
-    const double wi = w_[i];
-    if (wi == 0.0) continue;
-    for (Eigen::Index r = 0; r < n; ++r) mean_[r] += wi * X_(r, i);
-  }
+  // mean = X w; V = D D^T with D = (X - mean 1^T) diag(sqrt w), in Xnew_ (scratch until the
+  // next resampling): Eigen's matrix-vector and symmetric rank-k products, not loops over the
+  // particles (this runs three times a cycle over N x n values). X is finite (drawn, moved
+  // and propagated from finite values), so particles of weight 0 add exact zeros.
+  mean_.noalias() = X_ * w_;
+  sqrt_w_ = w_.cwiseSqrt();
+  Xnew_ = (X_.colwise() - mean_) * sqrt_w_.asDiagonal();
   V_.setZero();
-  for (Eigen::Index i = 0; i < N; ++i) {
-    const double wi = w_[i];
-    if (wi == 0.0) continue;
-    for (Eigen::Index r = 0; r < n; ++r) e_[r] = X_(r, i) - mean_[r];
-    for (Eigen::Index c = 0; c < n; ++c) {
-      const double wc = wi * e_[c];
-      for (Eigen::Index r = c; r < n; ++r) V_(r, c) += wc * e_[r];
-    }
-  }
-  for (Eigen::Index c = 0; c < n; ++c)
-    for (Eigen::Index r = c + 1; r < n; ++r) V_(c, r) = V_(r, c);
+  V_.selfadjointView<Eigen::Lower>().rankUpdate(Xnew_);
+  V_.triangularView<Eigen::StrictlyUpper>() = V_.transpose();
 }
 
 void ParticleFilter::computeMoments() {
@@ -165,12 +157,23 @@ void ParticleFilter::predict(double dt, const Eigen::VectorXd& velocity) {
       if (fades_) x = mean_[r] + lambda_[r] * (x - mean_[r]);
       X_(r, i) = x + dt * velocity[r];
     }
+  bool noise = false;
   for (Eigen::Index r = 0; r < n; ++r) {
     if (!(q_[r] > 0)) continue;
+    noise = true;
     const double s = std::sqrt(q_[r] * dt);
     for (Eigen::Index i = 0; i < N; ++i) X_(r, i) += s * rng_.normal();
   }
-  computeMoments();
+  if (noise) {
+    computeMoments();
+    return;
+  }
+  // Without process noise the moments follow in closed form (to rounding; the weights sum to
+  // 1): x' = m + Lambda (x - m) + v dt gives m' = m + v dt and V' = Lambda V Lambda.
+  mean_ += dt * velocity;
+  if (fades_) V_ = lambda_.asDiagonal() * V_ * lambda_.asDiagonal();
+  P_ = V_;
+  for (Eigen::Index i = 0; i < P_.rows(); ++i) P_(i, i) = std::max(P_(i, i), opt_.min_variance);
 }
 
 int ParticleFilter::evaluateParticles(MeasurementFunction& h, LinearizedMeasurements& m, bool store) {

@@ -240,6 +240,43 @@ TEST(ParticleFilter, DeterministicGivenTheSeed) {
 // Fading spreads the cloud about its mean exactly as P <- Lambda P Lambda; the known velocity
 // moves the mean by v dt; process noise adds Q dt to the covariance (Monte Carlo, N = 20000:
 // within 5 standard errors, sqrt(2 / N) relative).
+// The moments that correct() and predict() report, against the weighted moments of the
+// particles computed here by loops: after an update that leaves unequal weights (and weight 0
+// where the beam misses), and after a prediction without process noise, whose moments follow in
+// closed form (m + v dt, Lambda V Lambda) instead of a pass over the particles.
+TEST(ParticleFilter, ReportedMomentsAreTheWeightedMomentsOfTheParticles) {
+  EstimatorOptions o = particleOptions(2000, 1, 7);
+  o.resample_ess = 1e-9;  // no resampling: unequal weights stay
+  o.tempering_ess = 1e-6;
+  o.min_variance = 0.0;
+  const Eigen::Vector2d mu(1.3, 0.1);
+  ParticleFilter pf(mu, Eigen::Vector2d(0.05 * 0.05, 0.15 * 0.15).asDiagonal(), Eigen::Vector2d(1.3, 1.05),
+                    Eigen::VectorXd::Zero(2), 1, o);
+  OneBeamBarrel h;
+  LinearizedMeasurements lm;
+  lm.resize(1, 2);
+  lm.z[0] = 1.07;
+  lm.sigma[0] = 0.02;
+  lm.valid.setOnes();
+  ASSERT_EQ(pf.correct(h, lm).used, 1);
+  auto check = [&](const char* when) {
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    for (int i = 0; i < pf.size(); ++i) m += pf.weights()[i] * pf.particles().col(i);
+    Eigen::Matrix2d V = Eigen::Matrix2d::Zero();
+    for (int i = 0; i < pf.size(); ++i) {
+      const Eigen::Vector2d e = pf.particles().col(i) - m;
+      V += pf.weights()[i] * e * e.transpose();
+    }
+    EXPECT_LT((pf.mean() - m).cwiseAbs().maxCoeff(), 1e-13) << when;
+    EXPECT_LT((pf.covariance() - V).cwiseAbs().maxCoeff(), 1e-13 * V.cwiseAbs().maxCoeff()) << when;
+    EXPECT_EQ(pf.covariance(), pf.covariance().transpose()) << when;
+  };
+  ASSERT_LT(pf.ess(), 0.9 * pf.size());  // the weights are unequal
+  check("after correct");
+  for (int k = 0; k < 5; ++k) pf.predict(0.25, Eigen::Vector2d(0.4, -0.3));
+  check("after 5 predictions with fading and a known velocity");
+}
+
 TEST(ParticleFilter, PredictMatchesTheKalmanTimeUpdate) {
   EstimatorOptions o = particleOptions(20000, 1, 5);
   const Eigen::Vector2d x0(0.2, -0.1), fading(1.21, 1.0), q(0.0, 0.3), v(0.5, -0.2);

@@ -120,7 +120,7 @@ class ParticleFilter final : public Estimator {
   RandomStream rng_;
   Eigen::MatrixXd X_, Xnew_, Y_, P_, V_, L_, H0_, unseen_;
   Eigen::VectorXd w_, logw_, ll_, llnew_, mean_, m0_, fading_, q_, lambda_, zhat0_, tmp_, e_, r_;
-  Eigen::VectorXd xo_;
+  Eigen::VectorXd xo_, sqrt_w_;
   long moves_accepted_ = 0;
   Eigen::MatrixXd L0_;  // Cholesky factor of the cloud's covariance at the start of correct()
   Eigen::VectorXi use_, idx_;
