@@ -110,7 +110,7 @@ bool ParticleFilter::draw(const Eigen::VectorXd& mean, const Eigen::MatrixXd& co
 void ParticleFilter::weightedMoments() {
   // mean = X w; V = D D^T with D = (X - mean 1^T) diag(sqrt w), in Xnew_ (scratch until the
   // next resampling): Eigen's matrix-vector and symmetric rank-k products, not loops over the
-  // particles (this runs three times a cycle over N x n values). X is finite (drawn, moved
+  // particles (up to three times a cycle over N x n values). X is finite (drawn, moved
   // and propagated from finite values), so particles of weight 0 add exact zeros.
   mean_.noalias() = X_ * w_;
   sqrt_w_ = w_.cwiseSqrt();

@@ -237,9 +237,6 @@ TEST(ParticleFilter, DeterministicGivenTheSeed) {
   EXPECT_FALSE((a.array() == c.array()).all());
 }
 
-// Fading spreads the cloud about its mean exactly as P <- Lambda P Lambda; the known velocity
-// moves the mean by v dt; process noise adds Q dt to the covariance (Monte Carlo, N = 20000:
-// within 5 standard errors, sqrt(2 / N) relative).
 // The moments that correct() and predict() report, against the weighted moments of the
 // particles computed here by loops: after an update that leaves unequal weights (and weight 0
 // where the beam misses), and after a prediction without process noise, whose moments follow in
@@ -277,6 +274,9 @@ TEST(ParticleFilter, ReportedMomentsAreTheWeightedMomentsOfTheParticles) {
   check("after 5 predictions with fading and a known velocity");
 }
 
+// Fading spreads the cloud about its mean exactly as P <- Lambda P Lambda; the known velocity
+// moves the mean by v dt; process noise adds Q dt to the covariance (Monte Carlo, N = 20000:
+// within 5 standard errors, sqrt(2 / N) relative).
 TEST(ParticleFilter, PredictMatchesTheKalmanTimeUpdate) {
   EstimatorOptions o = particleOptions(20000, 1, 5);
   const Eigen::Vector2d x0(0.2, -0.1), fading(1.21, 1.0), q(0.0, 0.3), v(0.5, -0.2);
