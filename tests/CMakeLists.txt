@@ -59,6 +59,13 @@ if(NOT SYSTEM_PYTHON)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/viewer/tests.cmake)
 
+# tools/nees_over_runs_plot.py (tests/cli/check_nees_over_runs_plot.py): its figure from two
+# small sets of fig3 runs, and bad input.
+add_test(NAME cli.nees_over_runs_plot
+         COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_nees_over_runs_plot.py ${SYSTEM_PYTHON}
+                 $<TARGET_FILE:itasc_cli> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/nees_plot_test)
+set_tests_properties(cli.nees_over_runs_plot PROPERTIES LABELS cli)
+
 # itasc study (tests/cli/check_study.py): a small study (2 estimators x 2 prior scales x 3 runs
 # of 1 s), a random-geometry study on both robots, and bad input that leaves --out untouched.
 foreach(what small geometry bad)
