@@ -11,18 +11,9 @@ without runs, and runs whose times differ from the first run's: a non-zero exit 
 
 import os
 import shutil
-import subprocess
 import sys
 
-
-def run(args):
-    p = subprocess.run(args, capture_output=True, text=True)
-    return p.returncode, p.stdout + p.stderr
-
-
-def fail(msg):
-    print("FAIL:", msg)
-    sys.exit(1)
+from check_study import fail, run  # this directory's helpers: run a command, fail with a message
 
 
 def main(python, itasc, src, work):
