@@ -17,17 +17,14 @@ import sys
 
 import numpy as np
 
+import chi2  # this directory's Wilson-Hilferty quantile
+
 BATCHES = int(sys.argv[1]) if len(sys.argv) > 1 else 60
 DT, T, N, DIM, SIGMA = 1e-3, 16.0, 50, 5, 0.05
 Z975 = 1.959963984540054
 
 
-def chi2_quantile(z, k):
-    """Wilson-Hilferty approximation (relative error ~1e-4 at k = 250 degrees of freedom)."""
-    return k * (1 - 2 / (9 * k) + z * (2 / (9 * k)) ** 0.5) ** 3
-
-
-lo, hi = chi2_quantile(-Z975, N * DIM) / N, chi2_quantile(Z975, N * DIM) / N
+lo, hi = chi2.quantile_z(-Z975, N * DIM) / N, chi2.quantile_z(Z975, N * DIM) / N
 t = np.arange(int(T / DT)) * DT
 rng = np.random.default_rng(0)
 fractions = []

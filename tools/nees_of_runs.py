@@ -19,6 +19,8 @@ from statistics import NormalDist
 
 import numpy as np
 
+import chi2  # this directory's Wilson-Hilferty quantile
+
 ap = argparse.ArgumentParser()
 ap.add_argument('--without', type=int, action='append', default=[], metavar='S')
 ap.add_argument('dirs', nargs='+')
@@ -36,6 +38,6 @@ for d in a.dirs:
 n = len(rows)
 nees = np.array(rows).mean(axis=0)
 k, z = dim * n, NormalDist().inv_cdf(0.975)
-lo, hi = (k * (1 - 2 / (9 * k) + s * z * (2 / (9 * k)) ** 0.5) ** 3 / n for s in (-1, 1))
+lo, hi = (chi2.quantile_z(s * z, k) / n for s in (-1, 1))
 print(f'{n} runs: average NEES in [{lo:.2f}, {hi:.2f}] at {100 * np.mean((nees >= lo) & (nees <= hi)):.1f}% '
       f'of the cycles after 1 s; its time average {nees.mean():.2f} (dimension {dim})')

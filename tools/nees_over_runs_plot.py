@@ -17,19 +17,13 @@ import csv
 import json
 import os
 import sys
-from statistics import NormalDist
-
 import numpy as np
 import matplotlib
 
+from chi2 import quantile as chi2_quantile  # this directory's Wilson-Hilferty quantile
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def chi2_quantile(p, k):
-    """Wilson-Hilferty: the p quantile of chi-square with k degrees of freedom (0.3% at k = 5)."""
-    z = NormalDist().inv_cdf(p)
-    return k * (1 - 2 / (9 * k) + z * np.sqrt(2 / (9 * k))) ** 3
 
 
 def load(directory):
