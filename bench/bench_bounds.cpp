@@ -72,11 +72,12 @@ void BM_itasc_SolveBounded(benchmark::State& state) {
   Eigen::VectorXd qdot(box.size());
   std::size_t i = 0;
   double sum = 0;
-  long saturating = 0, scaled = 0, solves = 0;
+  long saturating = 0, scaled = 0, solves = 0, active_set = 0;
   for (auto _ : state) {
     const std::size_t k = i++ % kProblems;
     const SolveReport r = s.solve(p.A[k], p.b[k], nullptr, lower, box, qdot);
     saturating += r.saturated > 0;
+    active_set += r.active_set_levels > 0;
     scaled += r.scaled;
     ++solves;
     sum += qdot[0];
@@ -84,6 +85,7 @@ void BM_itasc_SolveBounded(benchmark::State& state) {
   }
   state.counters["saturating"] = static_cast<double>(saturating) / static_cast<double>(solves);
   state.counters["scaled"] = static_cast<double>(scaled) / static_cast<double>(solves);
+  state.counters["active_set"] = static_cast<double>(active_set) / static_cast<double>(solves);
   sink("BM_itasc_SolveBounded", sum);
 }
 BENCHMARK(BM_itasc_SolveBounded)->Arg(0)->Arg(1);
@@ -100,11 +102,12 @@ void BM_itasc_SolveBoundedInequalities(benchmark::State& state) {
   Eigen::VectorXd qdot(box.size());
   std::size_t i = 0;
   double sum = 0;
-  long saturating = 0, scaled = 0, active = 0, solves = 0;
+  long saturating = 0, scaled = 0, active = 0, solves = 0, active_set = 0;
   for (auto _ : state) {
     const std::size_t k = i++ % kProblems;
     const SolveReport r = s.solve(p.A6[k], p.b6[k], nullptr, lower, box, rlo, rhi, qdot);
     saturating += r.saturated > 0;
+    active_set += r.active_set_levels > 0;
     scaled += r.scaled;
     active += r.inequalities_active > 0;
     ++solves;
@@ -114,6 +117,7 @@ void BM_itasc_SolveBoundedInequalities(benchmark::State& state) {
   state.counters["saturating"] = static_cast<double>(saturating) / static_cast<double>(solves);
   state.counters["scaled"] = static_cast<double>(scaled) / static_cast<double>(solves);
   state.counters["ineq_active"] = static_cast<double>(active) / static_cast<double>(solves);
+  state.counters["active_set"] = static_cast<double>(active_set) / static_cast<double>(solves);
   sink("BM_itasc_SolveBoundedInequalities", sum);
 }
 BENCHMARK(BM_itasc_SolveBoundedInequalities)->Arg(0)->Arg(1);

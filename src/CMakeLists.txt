@@ -13,6 +13,7 @@ add_library(itasc
   task/feature_kinds.cpp
   solver/velocity_solver.cpp
   solver/velocity_solver_bounds.cpp
+  solver/velocity_solver_active_set.cpp
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp
   estimation/unscented_kalman_filter.cpp

@@ -14,29 +14,6 @@
 namespace itasc {
 
 namespace {
-// Y <- L^-1 Y (forward substitution, each column of Y), L lower triangular (m x m) from
-// choleskyInPlace.
-template <typename DerivedL, typename DerivedY>
-void forwardSubstitute(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& Y) {
-  const Eigen::Index m = L.rows();
-  for (Eigen::Index c = 0; c < Y.cols(); ++c)
-    for (Eigen::Index i = 0; i < m; ++i) {
-      double s = Y(i, c);
-      for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * Y(k, c);
-      Y(i, c) = s / L(i, i);
-    }
-}
-
-// y <- L^-T y (backward substitution).
-template <typename DerivedL, typename DerivedY>
-void backwardSubstitute(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& y) {
-  const Eigen::Index m = L.rows();
-  for (Eigen::Index i = m - 1; i >= 0; --i) {
-    double s = y[i];
-    for (Eigen::Index k = i + 1; k < m; ++k) s -= L(k, i) * y[k];
-    y[i] = s / L(i, i);
-  }
-}
 // The first m rows (entries, leading m x m block) of a workspace; kFull: all of it, as the
 // plain matrix (every row of the level active, the common case: no block bookkeeping).
 template <bool kFull, typename M>
@@ -55,6 +32,27 @@ decltype(auto) corner(M& X, Eigen::Index m) {
   else return X.topLeftCorner(m, m);
 }
 }  // namespace
+
+void VelocitySolver::sizeLevel(Level& L, int m, int n) {
+  L.Ahat.resize(m, n);
+  L.Atil.resize(m, n);
+  L.tmp.resize(n, n);
+  L.bhat.resize(m);
+  L.bhat0.resize(m);
+  L.r.resize(m);
+  // The decomposition's size: the rows' m x m, or the joints' n x n for a level that can
+  // hold more rows than joints (the normal form).
+  const int d = std::min(m, n);
+  L.G.resize(d, d);
+  L.U.resize(d, d);
+  L.work.resize(d, d);
+  L.C.resize(m, m);
+  L.UtA.resize(d, n);
+  L.coef.resize(std::max(m, n));
+  L.coef_b.resize(std::max(m, n));
+  L.Utr.resize(d);
+  L.ev.resize(d);
+}
 
 const char* toString(SolverStatus s) {
   switch (s) {
@@ -95,23 +93,7 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
     const int m = static_cast<int>(rows.size());
     L.sqrt_weight.resize(m);
     for (int i = 0; i < m; ++i) L.sqrt_weight[i] = std::sqrt(weight[static_cast<std::size_t>(rows[static_cast<std::size_t>(i)])]);
-    L.Ahat.resize(m, n_);
-    L.Atil.resize(m, n_);
-    L.tmp.resize(n_, n_);
-    L.bhat.resize(m);
-    L.r.resize(m);
-    // The decomposition's size: the rows' m x m, or the joints' n x n for a level that can
-    // hold more rows than joints (the normal form).
-    const int d = std::min(m, n_);
-    L.G.resize(d, d);
-    L.U.resize(d, d);
-    L.work.resize(d, d);
-    L.C.resize(m, m);
-    L.UtA.resize(d, n_);
-    L.coef.resize(std::max(m, n_));
-    L.coef_b.resize(std::max(m, n_));
-    L.Utr.resize(d);
-    L.ev.resize(d);
+    sizeLevel(L, m, n_);
     levels_.push_back(std::move(L));
   }
   inv_sqrt_wq_ = joint_weights.cwiseSqrt().cwiseInverse();
@@ -125,7 +107,22 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
   for (Eigen::MatrixXd* M : {&N_prev_, &best_N_}) M->setZero(n_, n_);
   const int nb = n_ + static_cast<int>(ineq_row_.size());  // bounds: joints and inequality rows
   fix_.assign(static_cast<std::size_t>(nb), 0);
-  for (Eigen::VectorXd* v : {&c_, &dw_, &evw_, &tw_}) v->setZero(nb);
+  for (Eigen::VectorXd* v : {&c_, &dw_, &evw_, &tw_, &mu_, &sns_c_}) v->setZero(nb);
+  for (Eigen::VectorXd* v : {&qp_x_, &sns_x_}) v->setZero(n_);
+  sns_N_.setZero(n_, n_);
+  int max_rows = 1;
+  for (const Level& L : levels_) max_rows = std::max(max_rows, static_cast<int>(L.rows.size()));
+  PA_.setZero(max_rows, n_);
+  PG_.setZero(max_rows, max_rows);
+  PU_.setZero(max_rows, max_rows);
+  Pev_.setZero(max_rows);
+  // The active set's phase 1: a level of the inequality rows (unit weights).
+  const int q = static_cast<int>(ineq_row_.size());
+  phase1_.rows.assign(static_cast<std::size_t>(q), 0);
+  phase1_.sqrt_weight.setOnes(q);
+  sizeLevel(phase1_, q, n_);
+  phase1_row_.assign(static_cast<std::size_t>(q), 0);
+  sns_fix_.assign(static_cast<std::size_t>(nb), 0);
   NW_.setZero(n_, nb);
   Gw_.setZero(nb, nb);
   Uw_.setZero(nb, nb);

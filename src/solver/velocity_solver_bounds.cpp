@@ -5,30 +5,28 @@
 #include <cmath>
 #include <limits>
 
+#include "itasc/solver/cholesky.hpp"
 #include "itasc/solver/symmetric_eigen.hpp"
 #include "itasc/solver/velocity_solver.hpp"
+#include "bounded_common.hpp"
 
 namespace itasc {
 
-namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-// Rounding allowance of a bound check (x in rad/s after scaling by W_q^1/2).
-double slack(double bound) { return 1e-10 * std::max(1.0, std::abs(bound)); }
-
-// The report of the level's accepted solve into the solve's report.
-void merge(const SolveReport& level, int priority, SolveReport& rep) {
-  rep.damped |= level.damped;
-  rep.sigma_min = std::min(rep.sigma_min, level.sigma_min);
-  rep.sigma_min_bounded |= level.sigma_min_bounded;
-  if (level.level_not_achieved) {
-    rep.level_not_achieved = true;
-    if (rep.worst_level == 0) rep.worst_level = priority;
-  }
-}
-}  // namespace
+using bounded::kInf;
+using bounded::merge;
+using bounded::slack;
 
 bool VelocitySolver::saturated(int id) const {
   return std::find(fix_.begin(), fix_.begin() + nfix_, id) != fix_.begin() + nfix_;
+}
+
+bool VelocitySolver::allBoundsHeld(const Eigen::VectorXd& x) const {
+  for (int i = 0; i < n_ + np_; ++i) {
+    if (!boundCounts(i)) continue;
+    const double v = boundValue(i, x), lo = boundLower(i), hi = boundUpper(i);
+    if (v > hi + slack(hi) || v < lo - slack(lo)) return false;
+  }
+  return true;
 }
 
 bool VelocitySolver::withinBounds(const Eigen::VectorXd& x) const {
@@ -53,8 +51,6 @@ int VelocitySolver::saturate() {
   // M M^T = N(W, W) and M^+ = N(:, W) N(W, W)^+).
   auto NW = NW_.leftCols(w);
   auto G = Gw_.topLeftCorner(w, w);
-  auto U = Uw_.topLeftCorner(w, w);
-  auto ev = evw_.head(w);
   auto d = dw_.head(w);
   auto t = tw_.head(w);
   // A bound's row: e_j^T for a joint, c_g for an inequality (M = C_W N, M^+ = N C_W^T (C_W N C_W^T)^+).
@@ -68,36 +64,72 @@ int VelocitySolver::saturate() {
     const int j = fix_[static_cast<std::size_t>(r)];
     for (int c = 0; c < w; ++c) G(r, c) = j < n_ ? NW(j, c) : C_.row(j - n_).dot(NW.col(c));
   }
-  (void)symmetricEigen(G, ev, U);
-  // G^+ over the eigenvalues above rounding (a joint the levels above leave no freedom to has
-  // N(j, j) = 0: it cannot be set, and its direction is dropped).
-  const double zero = 1e-10 * std::max(1.0, ev[w - 1]);
-  t.noalias() = U.transpose().lazyProduct(d);
-  int rank = 0;
-  for (int i = 0; i < w; ++i) {
-    if (ev[i] > zero) {
-      ++rank;
-      t[i] /= ev[i];
-    } else {
-      t[i] = 0.0;
-    }
-  }
-  // x~ = x + NW U diag(1/ev) U^T d; Nbar = N - (NW U diag(ev^-1/2)) (...)^T.
-  d.noalias() = U.lazyProduct(t);
+  // x~ = x + NW G^+ d; Nbar = N - K K^T with K K^T = NW G^+ NW^T.
+  const int rank = decomposeSaturation(w);
+  applySaturationInverse(w, d);
   x_.noalias() += NW.lazyProduct(d);
-  // NW <- NW U diag(ev^-1/2), column by column (U is w x w; the product goes through G as
-  // scratch: G is free after the decomposition).
   auto K = NW;  // n x w view, overwritten in place row by row
-  for (int r = 0; r < n_; ++r) {
-    t = K.row(r).transpose();
-    for (int i = 0; i < w; ++i) {
-      double s = 0.0;
-      for (int c = 0; c < w; ++c) s += t[c] * U(c, i);
-      K(r, i) = ev[i] > zero ? s / std::sqrt(ev[i]) : 0.0;
+  if (sat_chol_) {
+    // K = NW L^-T (G = L L^T): each row k^T of K solves L k = (row of NW)^T.
+    const auto F = Uw_.topLeftCorner(w, w);
+    for (int r = 0; r < n_; ++r) {
+      t = K.row(r).transpose();
+      forwardSubstitute(F, t);
+      K.row(r) = t.transpose();
+    }
+  } else {
+    // K = NW U diag(ev^-1/2) over the eigenvalues kept.
+    const auto U = Uw_.topLeftCorner(w, w);
+    const auto ev = evw_.head(w);
+    for (int r = 0; r < n_; ++r) {
+      t = K.row(r).transpose();
+      for (int i = 0; i < w; ++i) {
+        double s = 0.0;
+        for (int c = 0; c < w; ++c) s += t[c] * U(c, i);
+        K(r, i) = ev[i] > sat_zero_ ? s / std::sqrt(ev[i]) : 0.0;
+      }
     }
   }
   N_.noalias() -= K.lazyProduct(K.transpose());
   return rank;
+}
+
+int VelocitySolver::decomposeSaturation(int w) {
+  // Cholesky where G - t I is positive definite, t = 1e-10 max(1, trace G): every eigenvalue
+  // exceeds t >= the eigen path's zero threshold 1e-10 max(1, ev_max), so that path would drop
+  // none and G^+ = G^-1: the same result to rounding, a fraction of the work.
+  auto G = Gw_.topLeftCorner(w, w);
+  auto F = Uw_.topLeftCorner(w, w);
+  F = G;
+  F.diagonal().array() -= 1e-10 * std::max(1.0, G.trace());
+  sat_chol_ = choleskyInPlace(F);
+  if (sat_chol_) {
+    F = G;
+    sat_chol_ = choleskyInPlace(F);
+  }
+  if (sat_chol_) return w;
+  // G^+ over the eigenvalues above rounding (a joint the levels above leave no freedom to has
+  // N(j, j) = 0: it cannot be set, and its direction is dropped).
+  auto ev = evw_.head(w);
+  (void)symmetricEigen(G, ev, F);
+  sat_zero_ = 1e-10 * std::max(1.0, ev[w - 1]);
+  int rank = 0;
+  for (int i = 0; i < w; ++i) rank += ev[i] > sat_zero_;
+  return rank;
+}
+
+void VelocitySolver::applySaturationInverse(int w, Eigen::Ref<Eigen::VectorXd> d) {
+  const auto F = Uw_.topLeftCorner(w, w);
+  if (sat_chol_) {
+    forwardSubstitute(F, d);
+    backwardSubstitute(F, d);
+    return;
+  }
+  const auto ev = evw_.head(w);
+  auto t = tw_.head(w);
+  t.noalias() = F.transpose().lazyProduct(d);
+  for (int i = 0; i < w; ++i) t[i] = ev[i] > sat_zero_ ? t[i] / ev[i] : 0.0;
+  d.noalias() = F.lazyProduct(t);
 }
 
 int VelocitySolver::addViolatedSeeds(const Eigen::VectorXd& x) {
@@ -116,28 +148,34 @@ int VelocitySolver::addViolatedSeeds(const Eigen::VectorXd& x) {
 }
 
 int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool last, SolveReport& rep) {
+  if (m > 0) L.bhat0.head(m) = L.bhat.head(m);  // SNS scales bhat in place; the active set needs it whole
+  free_res2_ = -1.0;
+  SolveReport lr = rep;
+  int taken = 0;
   if (np_ == 0) {
     nseed_ = 0;
-    return attemptLevel(L, m, dof, first, last, rep);
-  }
-  // With inequality rows: where the greedy saturation leaves a row violated, the level is tried
-  // again with the rows it violated saturated first, at the bound each violated (at most
-  // kAttempts tries; an active-set step that only adds). Saturating the rows the state before
-  // the level violates first, from the start, held fewer of them in the reference test.
-  constexpr int kAttempts = 3;
-  x_prev_ = x_;
-  N_prev_ = N_;
-  nseed_ = 0;
-  for (int attempt = 1;; ++attempt) {
-    SolveReport lr = rep;
-    const int taken = attemptLevel(L, m, dof, first, last, lr);
-    if (attempt == kAttempts || addViolatedSeeds(x_) == 0) {
-      rep = lr;
-      return taken;
+    taken = attemptLevel(L, m, dof, first, last, lr);
+  } else {
+    // With inequality rows: where the greedy saturation leaves a row violated, the level is
+    // tried again with the rows it violated saturated first, at the bound each violated (at
+    // most kAttempts tries; an active-set step that only adds). Saturating the rows the state
+    // before the level violates first, from the start, held fewer of them in the reference test.
+    constexpr int kAttempts = 3;
+    x_prev_ = x_;
+    N_prev_ = N_;
+    nseed_ = 0;
+    for (int attempt = 1;; ++attempt) {
+      lr = rep;
+      taken = attemptLevel(L, m, dof, first, last, lr);
+      if (attempt == kAttempts || addViolatedSeeds(x_) == 0) break;
+      x_ = x_prev_;
+      N_ = N_prev_;
     }
-    x_ = x_prev_;
-    N_ = N_prev_;
   }
+  // SNS scaled the level or left a bound violated: the active-set level where it does better.
+  if (opt_.active_set && needsActiveSet(L, m) && tryActiveSet(L, m, dof, first, last, rep, taken)) return taken;
+  rep = lr;
+  return taken;
 }
 
 int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep) {
@@ -145,6 +183,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
   x_prev_ = x_;
   if (!last) N_prev_ = N_;
   nfix_ = 0;
+  scale_maximal_ = false;
   int best_nfix = -1, rank0 = -1, best_taken = 0;
   double best_s = -1.0;
   SolveReport best_trial;
@@ -166,19 +205,27 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
     want_beta_ = false;
 
     if (rank0 < 0) rank0 = rank;
+    if (pass == 0 && nfix_ == 0 && m > 0) free_res2_ = L.r.head(m).squaredNorm();  // the level without bounds
     // This saturation costs the level rank: take the best found. Where the state before the
     // level violates an inequality row (the levels above left it there, or its output is out
     // of bounds) and no scale has fitted yet, saturate on at the lower rank: the bounds come
     // before the level's equalities, and standing still would keep the violation.
-    if (rank < rank0 && (best_nfix >= 0 || !must)) break;
+    if (rank < rank0 && (best_nfix >= 0 || !must)) {
+      scale_maximal_ = best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m && rank + 1 == m && scaleIsMaximal(L, m);
+      break;
+    }
     rank0 = std::min(rank0, rank);
     if (withinBounds(x_)) {   // fits: the level is served in full
       trial.level_not_achieved |= !saturatedInequalitiesHeld();
+      level_scale_ = 1.0;
+      level_held_ = allBoundsHeld(x_);
       merge(trial, L.priority, rep);
       countSaturated(rep);
       return rank_w + rank;
     }
-    if (pass == 0 && last) N_prev_ = N_;  // unchanged by the last level's solve
+    // The last level's solve leaves N as it was: N_prev_ from it, unless the seeds were
+    // saturated (N is then their Nbar; N_prev_ was saved before them).
+    if (pass == 0 && last && nseed_ == 0) N_prev_ = N_;
     // x(0) = a, the same level with a zero target. The level's solve is linear in its target
     // (x(s) = x~ + A~^#(lambda) (s b^ - A^ x~), the damping set by A~ alone), so a = x(1) - beta
     // with beta = A~^#(lambda) b^, which the solve computed beside x(1).
@@ -278,6 +325,8 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
     if (rep.scaled_level == 0) rep.scaled_level = L.priority;
   }
   fin.level_not_achieved |= !saturatedInequalitiesHeld();
+  level_scale_ = s;
+  level_held_ = allBoundsHeld(x_);
   merge(fin, L.priority, rep);
   countSaturated(rep);
   return taken;
@@ -352,16 +401,20 @@ SolveReport VelocitySolver::solveBounded(const Eigen::MatrixXd& A, const Eigen::
   n_modified_ = false;
   int dof = n_;
   bool first = true;
+  higher_saturated_ = false;
   for (std::size_t k = 0; k < levels_.size(); ++k) {
     Level& L = levels_[k];
     const int m = packLevel(L, A, b, active);
+    L.packed = m;
     const int g0 = k == 0 ? 0 : ineq_end_[k - 1];
     np_ = ineq_end_[k];
     bool own = false;  // the level has inequality rows of its own that count
     for (int g = g0; g < np_; ++g) own = own || ion_[static_cast<std::size_t>(g)];
     if (m == 0 && !own) continue;
     const bool last = k + 1 == levels_.size();
+    level_index_ = static_cast<int>(k);
     const int taken = solveLevelBounded(L, m, dof, first, last, rep);
+    higher_saturated_ = higher_saturated_ || nfix_ > 0;
     first = false;
     if (!last) dof -= taken;
   }

@@ -87,13 +87,15 @@ TEST(SolverBounds, BoundsThatDoNotOverlapFail) {
 // let every level be served in full, that optimum serves them all and SNS should too; where
 // they do not, the optimum trades a level's direction for its residual and SNS scales it
 // instead (keeping the direction), so the two differ by design. The test checks that the first
-// level where they differ is never better served by SNS than by the optimum (else the
-// reference would be wrong), counts where SNS finds a full solution that exists, and reports
+// level where they differ is never better served by the solve than by the optimum (else the
+// reference would be wrong), counts where the solve finds a full solution that exists (with the
+// active set, velocity_solver_active_set.cpp, and with SNS alone for comparison), and reports
 // how far it is elsewhere.
 TEST(SolverBounds, AgainstTheLexicographicOptimumByEnumeration) {
   std::mt19937 rng(5);
   const int trials = exhaustiveTrials(1000);
   int opt_full = 0, sns_full = 0, saturating = 0, scaled = 0, same_x = 0;
+  int sns_only_full = 0, sns_only_same_x = 0, active_set = 0;  // SolverOptions::active_set off: SNS alone
   double worst_gap = 0.0, sum_gap = 0.0;  // residual gap at the first differing level (scaled cases)
   int gaps = 0;
   for (int trial = 0; trial < trials; ++trial) {
@@ -109,6 +111,12 @@ TEST(SolverBounds, AgainstTheLexicographicOptimumByEnumeration) {
     }
     const LexicographicResult opt = lexicographicOptimum(p.Ak, p.bk, p.lo, p.hi);
     ASSERT_TRUE(opt.ok);
+    SolverOptions sns_only_options = undamped();
+    sns_only_options.active_set = false;
+    VelocitySolver sns_only = makeSolver(p, sns_only_options);
+    Eigen::VectorXd qsns(p.n);
+    (void)sns_only.solve(p.A, p.b, nullptr, p.lo, p.hi, qsns);
+    active_set += r.active_set_levels > 0;
     saturating += r.saturated > 0;
     scaled += r.scaled;
     // "In full": every level at the residual it has without bounds (the levels above that
@@ -123,9 +131,16 @@ TEST(SolverBounds, AgainstTheLexicographicOptimumByEnumeration) {
       full_opt = full_opt && opt.residual[k] <= rf + tol;
       full_sns = full_sns && (p.Ak[k] * qdot - p.bk[k]).norm() <= rf + tol;
     }
+    bool full_sns_only = true;
+    for (std::size_t k = 0; k < p.Ak.size(); ++k) {
+      const double tol = 1e-7 * (1.0 + p.bk[k].norm());
+      full_sns_only = full_sns_only && (p.Ak[k] * qsns - p.bk[k]).norm() <= (p.Ak[k] * qfree - p.bk[k]).norm() + tol;
+    }
     opt_full += full_opt;
     sns_full += full_opt && full_sns;
+    sns_only_full += full_opt && full_sns_only;
     same_x += (qdot - opt.x).norm() < 1e-7 * (1.0 + opt.x.norm());
+    sns_only_same_x += (qsns - opt.x).norm() < 1e-7 * (1.0 + opt.x.norm());
     for (std::size_t k = 0; k < p.Ak.size(); ++k) {
       const double scale = 1.0 + p.bk[k].norm();
       if ((p.Ak[k] * qdot - opt.images[k]).norm() <= 1e-7 * scale) continue;
@@ -140,12 +155,13 @@ TEST(SolverBounds, AgainstTheLexicographicOptimumByEnumeration) {
       break;
     }
   }
-  std::printf("bounded solve vs lexicographic optimum, %d problems: %d saturate a joint, %d scale a level;\n"
-              "  every level servable in full: %d, served in full by SNS: %d; qdot equal to the optimum's\n"
-              "  (minimum-norm) qdot: %d; where not servable (%d), residual gap at the first differing level:\n"
-              "  mean %.3g, worst %.3g (relative to 1 + |b_k|)\n",
-              trials, saturating, scaled, opt_full, sns_full, same_x, gaps, gaps ? sum_gap / gaps : 0.0, worst_gap);
-  EXPECT_GE(sns_full, opt_full * 90 / 100);
+  std::printf("bounded solve vs lexicographic optimum, %d problems: %d saturate a joint, %d scale a level, the\n"
+              "  active set's result kept in %d; every level servable in full: %d, served in full: %d (SNS alone:\n"
+              "  %d); qdot equal to the optimum's (minimum-norm) qdot: %d (SNS alone: %d); where not servable\n"
+              "  (%d), residual gap at the first differing level: mean %.3g, worst %.3g (relative to 1 + |b_k|)\n",
+              trials, saturating, scaled, active_set, opt_full, sns_full, sns_only_full, same_x, sns_only_same_x, gaps,
+              gaps ? sum_gap / gaps : 0.0, worst_gap);
+  EXPECT_GE(sns_full, opt_full * 99 / 100);
 }
 
 // One level that the box cannot serve in full: the task scale of SNS against the largest

@@ -90,7 +90,8 @@ VelocitySolver makeInequalitySolver(const InequalityProblem& q, const SolverOpti
 }
 
 // Over 1000 random problems (2 to 7 joints, 1 to 3 levels, 1 to 3 inequality rows, the 2n
-// joint bounds): the inequalities hold wherever the reference finds them feasible; the first
+// joint bounds): the inequalities hold wherever the reference finds them feasible, but where a
+// level above was scaled (SNS's task scale: that level's image is not the optimum's); the first
 // level where the bounded solve and the optimum differ is never better served by the solve
 // (else the reference would be wrong); and the figures: q̇ equal to the optimum's, the
 // largest difference, every level served in full where the optimum can.
@@ -98,7 +99,7 @@ TEST(SolverInequalities, AgainstTheLexicographicOptimumByEnumeration) {
   std::mt19937 rng(17);
   const int trials = exhaustiveTrials(1000);
   int compared = 0, infeasible = 0, violated = 0, active = 0, same_x = 0, opt_full = 0, sns_full = 0, scaled = 0;
-  int same_x_full = 0;
+  int same_x_full = 0, sns_only_violated = 0, sns_only_full = 0;  // SolverOptions::active_set off
   double max_diff = 0.0, max_diff_full = 0.0, worst_violation = 0.0;
   for (int trial = 0; trial < trials; ++trial) {
     InequalityProblem q = randomInequalityProblem(rng, 7, 3, 9, 0.4);
@@ -120,6 +121,28 @@ TEST(SolverInequalities, AgainstTheLexicographicOptimumByEnumeration) {
     active += r.inequalities_active > 0;
     scaled += r.scaled;
     const int m = static_cast<int>(p.A.rows());
+    SolverOptions sns_only_options = undamped();
+    sns_only_options.active_set = false;
+    VelocitySolver sns_only = makeInequalitySolver(q, sns_only_options);
+    Eigen::VectorXd qsns(p.n);
+    (void)sns_only.solve(q.A, q.b, nullptr, p.lo, p.hi, q.rlo, q.rhi, qsns);
+    {
+      bool v = false, full = true;
+      for (Eigen::Index i = m; i < q.A.rows(); ++i) {
+        const double y = q.A.row(i).dot(qsns);
+        v = v || y < q.rlo[i] - 1e-8 || y > q.rhi[i] + 1e-8;
+      }
+      VelocitySolver f = makeSolver(p, undamped());
+      Eigen::VectorXd qf(p.n);
+      (void)f.solve(p.A, p.b, qf);
+      for (std::size_t k = 0; k < p.Ak.size(); ++k) {
+        const double tol = 1e-7 * (1.0 + p.bk[k].norm());
+        full = full && opt.residual[k] <= (p.Ak[k] * qf - p.bk[k]).norm() + tol &&
+               (p.Ak[k] * qsns - p.bk[k]).norm() <= (p.Ak[k] * qf - p.bk[k]).norm() + tol;
+      }
+      sns_only_violated += v;
+      sns_only_full += !v && full;
+    }
     bool problem_violation = false;
     for (Eigen::Index i = m; i < q.A.rows(); ++i) {
       const double v = q.A.row(i).dot(qdot);
@@ -129,6 +152,18 @@ TEST(SolverInequalities, AgainstTheLexicographicOptimumByEnumeration) {
     }
     violated += problem_violation;
     if (problem_violation) {
+      // Only below a level served less well than by the optimum (scaled by SNS, or stood still):
+      // its image is then not the optimum's, and the levels below hold their inequalities over
+      // another set than the reference's.
+      bool worse_above = false;
+      for (std::size_t k = 0; k < p.Ak.size() && !worse_above; ++k) {
+        const double scale = 1.0 + p.bk[k].norm();
+        if ((p.Ak[k] * qdot - opt.images[k]).norm() <= 1e-7 * scale) continue;
+        worse_above = (p.Ak[k] * qdot - p.bk[k]).norm() > opt.residual[k] + 1e-7 * scale;
+        break;
+      }
+      EXPECT_TRUE(worse_above) << "trial " << trial << ": an inequality not held below levels served as by the optimum\n"
+                               << describe(q);
       EXPECT_EQ(r.status, SolverStatus::Degraded) << "trial " << trial << ": an inequality not held, not reported";
       EXPECT_TRUE(r.level_not_achieved) << "trial " << trial << "\n" << describe(q);
       continue;  // the greedy saturation missed a feasible point: counted, not compared
@@ -166,12 +201,13 @@ TEST(SolverInequalities, AgainstTheLexicographicOptimumByEnumeration) {
               "  levels above, left out): %d compared, an inequality active in %d, a level scaled in %d;\n"
               "  an inequality the solve did not hold where the optimum does: %d (worst violation %.3g, reported\n"
               "  as level not achieved); qdot equal to the optimum's (minimum-norm) qdot: %d (max |dqdot| %.3g);\n"
-              "  every level servable in full: %d, served in full: %d (of these, qdot equal: %d, max |dqdot| %.3g)\n",
+              "  every level servable in full: %d, served in full: %d (of these, qdot equal: %d, max |dqdot| %.3g);\n"
+              "  SNS alone: an inequality not held in %d, every level servable served in full in %d\n",
               trials, infeasible, compared, active, scaled, violated, worst_violation, same_x, max_diff, opt_full,
-              sns_full, same_x_full, max_diff_full);
-  EXPECT_LE(violated, compared * 3 / 100);
+              sns_full, same_x_full, max_diff_full, sns_only_violated, sns_only_full);
+  EXPECT_LE(violated, compared * 1 / 100);
   EXPECT_GE(compared, trials * 7 / 10);
-  EXPECT_GE(sns_full, opt_full * 85 / 100);
+  EXPECT_GE(sns_full, opt_full * 99 / 100);
 }
 
 // An inequality row that is never reached changes nothing: the result is the solve without

@@ -31,4 +31,28 @@ bool choleskyInPlace(const Eigen::MatrixBase<Derived>& G_) {
   return true;
 }
 
+/// Y <- L^-1 Y (forward substitution, each column of Y), L lower triangular (m x m) from
+/// choleskyInPlace (its upper triangle is not read).
+template <typename DerivedL, typename DerivedY>
+void forwardSubstitute(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& Y) {
+  const Eigen::Index m = L.rows();
+  for (Eigen::Index c = 0; c < Y.cols(); ++c)
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double s = Y(i, c);
+      for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * Y(k, c);
+      Y(i, c) = s / L(i, i);
+    }
+}
+
+/// y <- L^-T y (backward substitution), L as above.
+template <typename DerivedL, typename DerivedY>
+void backwardSubstitute(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& y) {
+  const Eigen::Index m = L.rows();
+  for (Eigen::Index i = m - 1; i >= 0; --i) {
+    double s = y[i];
+    for (Eigen::Index k = i + 1; k < m; ++k) s -= L(k, i) * y[k];
+    y[i] = s / L(i, i);
+  }
+}
+
 }  // namespace itasc

@@ -20,6 +20,11 @@ struct SolverOptions {
   /// the same qdot to rounding, fewer operations. Off: always the eigen-decomposition (exact
   /// sigma_min in SolveReport).
   bool cholesky_fast_path = true;
+  /// The bounded solve: where SNS scales a level, leaves a bound violated or keeps a level
+  /// from its optimum by a saturation of a level above, solve the level again by the active
+  /// set (velocity_solver_active_set.cpp) and keep that where it does better. Off: SNS alone
+  /// (cheaper where bounds bind; docs/design.md 11e has what it costs and gains).
+  bool active_set = true;
 };
 
 }  // namespace itasc

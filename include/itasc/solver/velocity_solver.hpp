@@ -114,6 +114,10 @@ struct SolveReport {
   int scaled_level = 0;         ///< bounded solve: priority of the first level scaled below 1 (0: none)
   int saturated = 0;            ///< bounded solve: joints held at a bound
   int inequalities_active = 0;  ///< bounded solve: inequality rows held at a bound
+  /// bounded solve: levels whose result is the active set's, not SNS's (SNS scaled the level
+  /// where it could be served in full, left a bound violated, or could do better without a
+  /// saturation of a level above)
+  int active_set_levels = 0;
   /// bounded solve: some bound could not be met by saturation (rank-deficient null space) and
   /// qdot was clipped into the bounds after the solve: priorities may be broken in this cycle.
   bool clipped = false;
@@ -176,14 +180,23 @@ class VelocitySolver {
     // the decomposition, d x d with d = min(m, n) (rows form, or the normal form when m > n).
     Eigen::MatrixXd Ahat, Atil, G, UtA, tmp;
     Eigen::VectorXd bhat, r, coef, coef_b, Utr, ev;
+    Eigen::VectorXd bhat0;  // the level's full target b^ (the bounded solve scales bhat in place)
     Eigen::MatrixXd U;  // eigenvectors of G (symmetricEigen: no allocation); the next solve's warm start
     Eigen::MatrixXd work;
     Eigen::MatrixXd C;  // Cholesky factor of G (fast path)
     int warm = 0;       // U holds the last solve's eigenvectors, of this size (0: none)
+    int packed = 0;     // the bounded solve: active rows packed in this solve
     // The eigen path's damping and rank decisions of the last solve (for levelBeta).
     double eig_lambda2 = 0.0, eig_zero2 = 0.0;
     int eig_meaningful = 0;
   };
+  /// Sizes a level's workspaces for m rows and n joints.
+  static void sizeLevel(Level& L, int m, int n);
+  /// The active set's start where neither SNS's result nor the state before the level holds
+  /// every bound (velocity_solver_active_set.cpp): the inequality rows the state before the
+  /// level violates are driven to their bounds as a level of their own (phase 1), the other
+  /// bounds held; true if that reaches a point that holds them all (then qp_x_).
+  bool findFeasiblePoint(int dof);
   /// The well-conditioned fast path of one level with m active rows (G = A~ A~^T formed, r
   /// set): true if taken (x_, N_ and L.r updated), false if the level needs the eigen-decomposition.
   template <bool kFull>
@@ -208,16 +221,51 @@ class VelocitySolver {
   int solveLevelBounded(Level& L, int m, int dof, bool first, bool last, SolveReport& rep);
   /// One SNS pass over the level from x_, N_, with the seeds saturated first.
   int attemptLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& rep);
+  /// The level as least squares under its bounds by a primal active-set method
+  /// (velocity_solver_active_set.cpp), from the feasible point qp_x_ with the working set fix_
+  /// (first nfix_, each at its bound there): true at an optimum (x_, N_, fix_ and `out` as
+  /// its level solve left them, `taken` the freedom it takes), false if the iteration bound
+  /// was reached.
+  bool activeSetLevel(Level& L, int m, int dof, bool first, bool last, SolveReport& out, int& taken);
+  /// The working-set entry whose multiplier has the wrong sign (the most wrong), or -1: the
+  /// KKT conditions of the level solved with the working set fix_ at x_ (L.r its residual).
+  int wrongSignMultiplier(const Level& L, int m);
+  /// Where SNS scaled a level or left a bound violated: the active-set level in its place if it
+  /// serves the level in full or holds what SNS did not (velocity_solver_active_set.cpp).
+  bool tryActiveSet(Level& L, int m, int dof, bool first, bool last, SolveReport& rep, int& taken);
+  /// After SNS: whether the active set should try the level (SNS's residual into stand_res_).
+  bool needsActiveSet(Level& L, int m);
+  /// The level's residual at x_ at its full target.
+  double snsResidual(Level& L, int m);
+  /// At SNS's rank stop (the pass that saturated the critical bound of the best pass, its
+  /// level one rank short): true if the best pass's scale is the largest any point under the
+  /// bounds allows (an LP certificate, velocity_solver_active_set.cpp), so the level cannot be
+  /// served in full and the active set need not try.
+  bool scaleIsMaximal(const Level& L, int m);
+  /// N_prev_ = the projector onto the null space of the rows of the levels above the current
+  /// one (level_index_), their saturations left out (the active set may release them; the
+  /// levels' images stay); returns its rank.
+  int rowsOnlyProjector();
+  /// The working set fix_, c_ = every counted bound active at x (to rounding).
+  void activeBoundsAt(const Eigen::VectorXd& x);
+  /// True if x holds every counted bound (joints and inequality rows, saturated or not).
+  bool allBoundsHeld(const Eigen::VectorXd& x) const;
   /// The counted inequality rows x violates, not seeds yet, join the seeds; returns how many.
   int addViolatedSeeds(const Eigen::VectorXd& x);
   /// x_ = x~, N_ = Nbar for the saturated set fix_/c_ (first nfix_) from x_prev_, N_prev_;
   /// returns the rank of N_prev_(W, W).
   int saturate();
+  /// G = Gw_ (w x w, C_W N C_W^T) decomposed for G^+ (Cholesky where it is well conditioned,
+  /// else the eigen-decomposition; into Uw_, evw_, sat_chol_); returns its rank.
+  int decomposeSaturation(int w);
+  /// d <- G^+ d with the last decomposeSaturation.
+  void applySaturationInverse(int w, Eigen::Ref<Eigen::VectorXd> d);
   /// True if x lies within [xlo_, xhi_] and the counted inequality rows not saturated (to rounding).
   bool withinBounds(const Eigen::VectorXd& x) const;
   /// Bound `id` of the bounded solve: joint id < n, else inequality id - n: its row's value at
   /// x, its interval, whether it counts in this level.
-  double boundValue(int id, const Eigen::VectorXd& x) const {
+  template <typename Derived>
+  double boundValue(int id, const Eigen::MatrixBase<Derived>& x) const {
     return id < n_ ? x[id] : C_.row(id - n_).dot(x);
   }
   double boundLower(int id) const { return id < n_ ? xlo_[id] : clo_[id - n_]; }
@@ -256,6 +304,23 @@ class VelocitySolver {
   std::vector<int> seed_;  // inequality bounds saturated first in a level (ids n + g), nseed_ of them
   int np_ = 0, nseed_ = 0;
   int nfix_ = 0;
+  // The active-set level (velocity_solver_active_set.cpp): its point, the multipliers, SNS's
+  // result kept to fall back to; the level's residual without bounds (attempt 1, pass 0), the
+  // scale SNS ended with and whether it held every bound.
+  Eigen::VectorXd qp_x_, mu_, sns_x_, sns_c_;
+  Eigen::MatrixXd sns_N_;
+  std::vector<int> sns_fix_;
+  int sns_nfix_ = 0;
+  double free_res2_ = -1.0, level_scale_ = 1.0, stand_res_ = 0.0;
+  bool level_held_ = true, scale_maximal_ = false;
+  bool sat_chol_ = false;   // decomposeSaturation: the Cholesky factor (else eigenvectors) in Uw_
+  double sat_zero_ = 0.0;   // its eigen path's zero threshold
+  bool higher_saturated_ = false;  // a level above the current one saturated a bound
+  int level_index_ = 0;
+  Eigen::MatrixXd PA_, PG_, PU_;  // rowsOnlyProjector's workspaces (max level rows x n, x max rows)
+  Eigen::VectorXd Pev_;
+  Level phase1_;                  // findFeasiblePoint's level: the violated inequality rows
+  std::vector<int> phase1_row_;   // its rows' inequality ids g
   bool n_modified_ = false;  // N_ differs from I after a one-level bounded solve (a saturation)
   SolverOptions opt_;
   int n_ = 0, rows_ = 0;

@@ -1,0 +1,98 @@
+// The bounded solve's active set (velocity_solver_active_set.cpp) on problems small enough to
+// check by hand or by the enumeration reference (lexicographic_reference.hpp), each beside SNS
+// alone (SolverOptions::active_set off): a level SNS scales that can be served in full, a
+// saturation of a level above that keeps a lower level from its optimum, and the scale SNS
+// reports where no point serves the level in full (the active set then changes nothing).
+#include <gtest/gtest.h>
+
+#include "bounded_problems.hpp"
+#include "itasc/solver/velocity_solver.hpp"
+#include "lexicographic_reference.hpp"
+#include "test_util.hpp"
+
+namespace itasc::test {
+namespace {
+
+SolverOptions snsAlone() {
+  SolverOptions o = undamped();
+  o.active_set = false;
+  return o;
+}
+
+VelocitySolver unitSolver(const std::vector<int>& priority, int n, const SolverOptions& o) {
+  return VelocitySolver(priority, std::vector<double>(priority.size(), 1.0), Eigen::VectorXd::Ones(n),
+                        Eigen::VectorXd::Constant(n, 1e300), o);
+}
+
+// Two rows on three joints (found by search among random problems): SNS saturates x2 and x3 at
+// their upper bounds and scales the level to 0.987; with x2 released (inside its box) the level
+// is served in full, as the enumeration of the active sets confirms.
+TEST(SolverActiveSet, ALevelSnsScalesIsServedInFullWhereABoundIsReleased) {
+  Eigen::MatrixXd A(2, 3);
+  A << -0.657977, 0.318142, 1.71758, -1.37642, 0.941223, 1.21402;
+  const Eigen::Vector2d b(1.12153, 1.08469);
+  const Eigen::Vector3d lo(-0.808725, -0.67936, -0.508062), hi(0.120653, 0.101466, 0.535171);
+  const LexicographicResult opt = lexicographicOptimum({A}, {b}, lo, hi);
+  ASSERT_TRUE(opt.ok);
+  ASSERT_LT(opt.residual[0], 1e-9);  // servable in full
+
+  Eigen::VectorXd q(3), q_sns(3);
+  VelocitySolver sns = unitSolver({1, 1}, 3, snsAlone());
+  const SolveReport r_sns = sns.solve(A, b, nullptr, lo, hi, q_sns);
+  EXPECT_TRUE(r_sns.scaled);
+  EXPECT_LT(r_sns.scale, 0.99);
+  EXPECT_NEAR(q_sns[1], hi[1], 1e-12);  // x2 saturated
+
+  VelocitySolver s = unitSolver({1, 1}, 3, undamped());
+  const SolveReport r = s.solve(A, b, nullptr, lo, hi, q);
+  EXPECT_EQ(r.active_set_levels, 1);
+  EXPECT_FALSE(r.scaled);
+  EXPECT_EQ(r.status, SolverStatus::Ok);
+  EXPECT_TRUE(matrixNear(A * q, b, 1e-12));
+  EXPECT_LT(q[1], hi[1] - 1e-3);  // x2 released
+  EXPECT_TRUE(((q - lo).array() >= -1e-12).all() && ((hi - q).array() >= -1e-12).all());
+}
+
+// Level 1: x1 + x2 = 2.5 under x1 <= 2, x2 <= 1. The minimum-norm (1.25, 1.25) crosses x2's
+// bound: SNS saturates it, x = (1.5, 1), level 1 in full. Level 2: x1 = 2. SNS keeps x2 at its
+// bound, which leaves level 2 no freedom (residual 0.5); the lexicographic optimum moves along
+// level 1's null space (1, -1) off x2's bound to x = (2, 0.5), both levels in full.
+TEST(SolverActiveSet, ALowerLevelReleasesASaturationOfTheLevelAbove) {
+  Eigen::MatrixXd A(2, 2);
+  A << 1, 1, 1, 0;
+  const Eigen::Vector2d b(2.5, 2.0), lo(-3.0, -3.0), hi(2.0, 1.0);
+  Eigen::VectorXd q(2), q_sns(2);
+  VelocitySolver sns = unitSolver({1, 2}, 2, snsAlone());
+  (void)sns.solve(A, b, nullptr, lo, hi, q_sns);
+  EXPECT_TRUE(matrixNear(q_sns, Eigen::Vector2d(1.5, 1.0), 1e-12));
+
+  VelocitySolver s = unitSolver({1, 2}, 2, undamped());
+  const SolveReport r = s.solve(A, b, nullptr, lo, hi, q);
+  EXPECT_TRUE(matrixNear(q, Eigen::Vector2d(2.0, 0.5), 1e-12));
+  EXPECT_EQ(r.active_set_levels, 1);
+  EXPECT_FALSE(r.level_not_achieved);
+  const LexicographicResult opt = lexicographicOptimum({A.topRows(1), A.bottomRows(1)},
+                                                       {b.head(1), b.tail(1)}, lo, hi);
+  ASSERT_TRUE(opt.ok);
+  EXPECT_TRUE(matrixNear(q, opt.x, 1e-9));
+}
+
+// x1 + x2 = 4 under |x_i| <= 1.5: no point serves the level in full (3 at most). SNS scales it
+// to 3/4 keeping its direction; the active set is not tried (the scale is shown the largest) or
+// not kept, so the result is SNS's, bit for bit.
+TEST(SolverActiveSet, WhereNoPointServesTheLevelSnsScaleStands) {
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Ones(1, 2);
+  const Eigen::VectorXd b = Eigen::VectorXd::Constant(1, 4.0);
+  const Eigen::Vector2d lim(1.5, 1.5);
+  Eigen::VectorXd q(2), q_sns(2);
+  VelocitySolver sns = unitSolver({1}, 2, snsAlone()), s = unitSolver({1}, 2, undamped());
+  const SolveReport r_sns = sns.solve(A, b, nullptr, -lim, lim, q_sns);
+  const SolveReport r = s.solve(A, b, nullptr, -lim, lim, q);
+  EXPECT_EQ(r.active_set_levels, 0);
+  EXPECT_NEAR(r.scale, 0.75, 1e-12);
+  EXPECT_EQ(r.scale, r_sns.scale);
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(q[i], q_sns[i]);
+}
+
+}  // namespace
+}  // namespace itasc::test
