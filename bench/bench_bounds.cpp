@@ -3,6 +3,7 @@
 // velocity component (priority 2), under 14 joint bounds (lower and upper per joint); /0 the
 // bounds are never reached, /1 they are reached in most problems (a +-0.4 rad/s box against
 // 0.5 m/s targets). BM_itasc_SolveUnbounded: the same problems by the unbounded solve.
+// The _SnsAlone variants: the same problems with SolverOptions::active_set off (SNS alone).
 // BM_itasc_SolveBoundedInequalities/{0,1}: the same, plus two output inequalities at priority 1
 // (the flange's angular velocity about x and y, rows 4 and 5: |omega_x|, |omega_y| <= 0.1 rad/s
 // for /1, 1e3 for /0, never reached), beside the same joint box.
@@ -58,15 +59,20 @@ const BoundedProblems& problems() {
   return p;
 }
 
-VelocitySolver solver() {
+VelocitySolver solver(const SolverOptions& o = SolverOptions{}) {
   const int n = static_cast<int>(problems().tight.size());
-  return VelocitySolver({1, 1, 1, 2}, {1, 1, 1, 1}, Eigen::VectorXd::Ones(n), Eigen::VectorXd::Constant(n, 1e300),
-                        SolverOptions{});
+  return VelocitySolver({1, 1, 1, 2}, {1, 1, 1, 1}, Eigen::VectorXd::Ones(n), Eigen::VectorXd::Constant(n, 1e300), o);
 }
 
-void BM_itasc_SolveBounded(benchmark::State& state) {
+SolverOptions snsAlone() {
+  SolverOptions o;
+  o.active_set = false;
+  return o;
+}
+
+void solveBounded(benchmark::State& state, const SolverOptions& o, const char* name) {
   const BoundedProblems& p = problems();
-  VelocitySolver s = solver();
+  VelocitySolver s = solver(o);
   const Eigen::VectorXd& box = state.range(0) ? p.tight : p.wide;
   const Eigen::VectorXd lower = -box;
   Eigen::VectorXd qdot(box.size());
@@ -86,15 +92,21 @@ void BM_itasc_SolveBounded(benchmark::State& state) {
   state.counters["saturating"] = static_cast<double>(saturating) / static_cast<double>(solves);
   state.counters["scaled"] = static_cast<double>(scaled) / static_cast<double>(solves);
   state.counters["active_set"] = static_cast<double>(active_set) / static_cast<double>(solves);
-  sink("BM_itasc_SolveBounded", sum);
+  sink(name, sum);
 }
+void BM_itasc_SolveBounded(benchmark::State& state) { solveBounded(state, SolverOptions{}, "BM_itasc_SolveBounded"); }
 BENCHMARK(BM_itasc_SolveBounded)->Arg(0)->Arg(1);
+// The same by SNS alone (SolverOptions::active_set off).
+void BM_itasc_SolveBounded_SnsAlone(benchmark::State& state) {
+  solveBounded(state, snsAlone(), "BM_itasc_SolveBounded_SnsAlone");
+}
+BENCHMARK(BM_itasc_SolveBounded_SnsAlone)->Arg(0)->Arg(1);
 
-void BM_itasc_SolveBoundedInequalities(benchmark::State& state) {
+void solveBoundedInequalities(benchmark::State& state, const SolverOptions& o, const char* name) {
   const BoundedProblems& p = problems();
   const int n = static_cast<int>(p.tight.size());
   VelocitySolver s({1, 1, 1, 2, 1, 1}, {1, 1, 1, 1, 1, 1}, Eigen::VectorXd::Ones(n), Eigen::VectorXd::Constant(n, 1e300),
-                   SolverOptions{}, {0, 0, 0, 0, 1, 1});
+                   o, {0, 0, 0, 0, 1, 1});
   const Eigen::VectorXd& box = state.range(0) ? p.tight : p.wide;
   const Eigen::VectorXd lower = -box;
   const double w = state.range(0) ? 0.1 : 1e3;
@@ -118,9 +130,16 @@ void BM_itasc_SolveBoundedInequalities(benchmark::State& state) {
   state.counters["scaled"] = static_cast<double>(scaled) / static_cast<double>(solves);
   state.counters["ineq_active"] = static_cast<double>(active) / static_cast<double>(solves);
   state.counters["active_set"] = static_cast<double>(active_set) / static_cast<double>(solves);
-  sink("BM_itasc_SolveBoundedInequalities", sum);
+  sink(name, sum);
+}
+void BM_itasc_SolveBoundedInequalities(benchmark::State& state) {
+  solveBoundedInequalities(state, SolverOptions{}, "BM_itasc_SolveBoundedInequalities");
 }
 BENCHMARK(BM_itasc_SolveBoundedInequalities)->Arg(0)->Arg(1);
+void BM_itasc_SolveBoundedInequalities_SnsAlone(benchmark::State& state) {
+  solveBoundedInequalities(state, snsAlone(), "BM_itasc_SolveBoundedInequalities_SnsAlone");
+}
+BENCHMARK(BM_itasc_SolveBoundedInequalities_SnsAlone)->Arg(0)->Arg(1);
 
 void BM_itasc_SolveUnbounded(benchmark::State& state) {
   const BoundedProblems& p = problems();

@@ -50,7 +50,10 @@ double VelocitySolver::snsResidual(Level& L, int m) {
 bool VelocitySolver::needsActiveSet(Level& L, int m) {
   if (!level_held_) return true;
   if (m == 0) return false;  // inequality rows only, held: no objective to improve
-  stand_res_ = snsResidual(L, m);
+  // Served at full target without saturations in SNS's null space: the level's optimum there.
+  if (level_fit_ && nfix_ == 0 && !higher_saturated_) return false;
+  // At full target L.r is the level's residual; a scaled level's is at s b^.
+  stand_res_ = level_fit_ ? L.r.head(m).norm() : snsResidual(L, m);
   const double tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
   // A saturation above may be what keeps the level from its optimum: only the active set,
   // which may release it, can tell (the certificate of the scale holds in SNS's null space).

@@ -166,6 +166,7 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
     nseed_ = 0;
     for (int attempt = 1;; ++attempt) {
       lr = rep;
+      if (m > 0) L.bhat.head(m) = L.bhat0.head(m);  // an attempt's scale or stand-still changed it
       taken = attemptLevel(L, m, dof, first, last, lr);
       if (attempt == kAttempts || addViolatedSeeds(x_) == 0) break;
       x_ = x_prev_;
@@ -217,8 +218,10 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
     rank0 = std::min(rank0, rank);
     if (withinBounds(x_)) {   // fits: the level is served in full
       trial.level_not_achieved |= !saturatedInequalitiesHeld();
+      // withinBounds checked every bound but the saturated ones: without saturations, held.
       level_scale_ = 1.0;
-      level_held_ = allBoundsHeld(x_);
+      level_fit_ = true;
+      level_held_ = nfix_ == 0 || allBoundsHeld(x_);
       merge(trial, L.priority, rep);
       countSaturated(rep);
       return rank_w + rank;
@@ -326,6 +329,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
   }
   fin.level_not_achieved |= !saturatedInequalitiesHeld();
   level_scale_ = s;
+  level_fit_ = false;
   level_held_ = allBoundsHeld(x_);
   merge(fin, L.priority, rep);
   countSaturated(rep);

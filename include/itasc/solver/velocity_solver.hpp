@@ -312,7 +312,7 @@ class VelocitySolver {
   std::vector<int> sns_fix_;
   int sns_nfix_ = 0;
   double free_res2_ = -1.0, level_scale_ = 1.0, stand_res_ = 0.0;
-  bool level_held_ = true, scale_maximal_ = false;
+  bool level_held_ = true, scale_maximal_ = false, level_fit_ = false;  // level_fit_: SNS served it at s = 1
   bool sat_chol_ = false;   // decomposeSaturation: the Cholesky factor (else eigenvectors) in Uw_
   double sat_zero_ = 0.0;   // its eigen path's zero threshold
   bool higher_saturated_ = false;  // a level above the current one saturated a bound
