@@ -100,8 +100,19 @@ int VelocitySolver::decomposeSaturation(int w) {
   // none and G^+ = G^-1: the same result to rounding, a fraction of the work.
   auto G = Gw_.topLeftCorner(w, w);
   auto F = Uw_.topLeftCorner(w, w);
+  const double t = 1e-10 * std::max(1.0, G.trace());
+  // Joints only below no level, or independent ones: G diagonal, its factor the square roots.
+  bool diagonal = true;
+  for (int c = 0; c < w && diagonal; ++c)
+    for (int r = c + 1; r < w && diagonal; ++r) diagonal = G(r, c) == 0.0;
+  if (diagonal && G.diagonal().minCoeff() > t) {
+    F.setZero();
+    F.diagonal() = G.diagonal().cwiseSqrt();
+    sat_chol_ = true;
+    return w;
+  }
   F = G;
-  F.diagonal().array() -= 1e-10 * std::max(1.0, G.trace());
+  F.diagonal().array() -= t;
   sat_chol_ = choleskyInPlace(F);
   if (sat_chol_) {
     F = G;
@@ -212,7 +223,8 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
     // of bounds) and no scale has fitted yet, saturate on at the lower rank: the bounds come
     // before the level's equalities, and standing still would keep the violation.
     if (rank < rank0 && (best_nfix >= 0 || !must)) {
-      scale_maximal_ = best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m && rank + 1 == m && scaleIsMaximal(L, m);
+      scale_maximal_ = opt_.active_set && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m && rank + 1 == m &&
+                       scaleIsMaximal(L, m);
       break;
     }
     rank0 = std::min(rank0, rank);
@@ -221,7 +233,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
       // withinBounds checked every bound but the saturated ones: without saturations, held.
       level_scale_ = 1.0;
       level_fit_ = true;
-      level_held_ = nfix_ == 0 || allBoundsHeld(x_);
+      level_held_ = nfix_ == 0 || !opt_.active_set || allBoundsHeld(x_);
       merge(trial, L.priority, rep);
       countSaturated(rep);
       return rank_w + rank;
@@ -330,7 +342,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
   fin.level_not_achieved |= !saturatedInequalitiesHeld();
   level_scale_ = s;
   level_fit_ = false;
-  level_held_ = allBoundsHeld(x_);
+  level_held_ = !opt_.active_set || allBoundsHeld(x_);  // read by the active set only
   merge(fin, L.priority, rep);
   countSaturated(rep);
   return taken;
