@@ -5,8 +5,9 @@
 # priority-1 constraints (x^a, y^a, x^b, alpha^b) are served throughout, and the priority-2 path is
 # followed inside the bounds and scaled where it would leave them (task_scale in log.csv).
 # Measured: z^a in [0.270000, 0.320002] m (without the bounds the path takes it over [0.240, 0.360]);
-# x^a, y^a, x^b, alpha^b within 8.5e-5 of their paths after 1 s, as without the bounds (1.1e-4:
-# the Euler step of the faster z^a motion, not the bounds).
+# x^a, y^a, x^b, alpha^b within 2.5e-5 of their paths after 1 s (without the bounds 1.1e-4: the
+# Euler step of the faster z^a motion, not the bounds); z^a within 0.040 m of its path, scaled in
+# 3607 cycles. (SNS alone, solver.active_set false: 8.5e-5, 0.076 m, 5514 cycles; docs/design.md 11e.)
 name: laser_distance_bounded
 
 robot:

@@ -79,7 +79,10 @@ bool VelocitySolver::tryActiveSet(Level& L, int m, int dof, bool first, bool las
   if (m > 0) L.bhat.head(m) = L.bhat0.head(m);
   // The null space of the levels above: SNS's, or where a level above saturated a bound, that
   // of their rows alone, the saturations among the bounds the active set works with.
-  const int dof_qp = higher_saturated_ ? rowsOnlyProjector() : dof;
+  // (On the last level with seeds N_prev_ is the seeds' Nbar, not the levels above's:
+  // recomputed too.)
+  const bool rows_only = higher_saturated_ || (last && nseed_ > 0);
+  const int dof_qp = rows_only ? rowsOnlyProjector() : dof;
   const double tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
   if (m == 0) {
     // Inequality rows only, SNS left one violated: any point that holds every bound will do.
@@ -98,7 +101,7 @@ bool VelocitySolver::tryActiveSet(Level& L, int m, int dof, bool first, bool las
   }
   // The level's residual without bounds in that null space (SNS's where it is the same).
   double free_res = free_res2_ >= 0.0 ? std::sqrt(free_res2_) : kInf;
-  if (higher_saturated_ && level_scale_ > 0.0 && level_scale_ < 1.0) {
+  if (rows_only && level_scale_ > 0.0 && level_scale_ < 1.0) {
     nfix_ = 0;
     (void)saturate();
     SolveReport scratch;

@@ -238,9 +238,12 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
       countSaturated(rep);
       return rank_w + rank;
     }
-    // The last level's solve leaves N as it was: N_prev_ from it, unless the seeds were
-    // saturated (N is then their Nbar; N_prev_ was saved before them).
-    if (pass == 0 && last && nseed_ == 0) N_prev_ = N_;
+    // The last level's solve leaves N as it was: N_prev_ from it. (With seeds, N is their
+    // Nbar: the later passes then keep the seeds' rows where x_{k-1} has them rather than at
+    // their bounds. Saving N_prev_ before the seeds instead, which saturates them at their
+    // bounds in every pass, was measured and not kept: docs/design.md 11e. The active set
+    // recomputes its null space there.)
+    if (pass == 0 && last) N_prev_ = N_;
     // x(0) = a, the same level with a zero target. The level's solve is linear in its target
     // (x(s) = x~ + A~^#(lambda) (s b^ - A^ x~), the damping set by A~ alone), so a = x(1) - beta
     // with beta = A~^#(lambda) b^, which the solve computed beside x(1).
