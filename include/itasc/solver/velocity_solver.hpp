@@ -85,9 +85,22 @@
 // level's rows. A row violated at s = 0 that no s in [0, 1] fixes is the most critical; where
 // the state before the level violates a row, the rank stop waits until some s fits; where the
 // level still leaves a row violated, it is tried again with those rows saturated first (at
-// most 3 tries; SNS never releases a saturation, so this is not the lexicographic optimum:
-// docs/design.md 11d has the measured gap). A level with inequality rows only is saturation alone. The unbounded solve
-// ignores inequality rows. SolveReport::inequalities_active counts those held at a bound.
+// most 3 tries, each from the level's own target). A level with inequality rows only is
+// saturation alone. The unbounded solve ignores inequality rows. SolveReport::
+// inequalities_active counts those held at a bound.
+//
+// The active set (velocity_solver_active_set.cpp; SolverOptions::active_set, on by default):
+// SNS never releases a saturation, so where it scales a level, leaves a bound violated, or a
+// saturation of a level above keeps a level from its optimum, the level is solved again as
+// the lexicographic optimum's least squares under its bounds, by a primal active-set method
+// over the same saturate-and-solve steps (a blocking bound joins the working set, one whose
+// multiplier has the wrong sign leaves it), in the null space of the levels' rows alone where a
+// level above saturated (their images kept, their saturations released where that helps).
+// Its result is kept where it serves the level in full, holds a bound SNS did not, or leaves a
+// smaller residual where SNS did not scale the level; a task scale in (0, 1) that no point
+// beats stands (SNS keeps the level's direction). An LP certificate at SNS's rank stop shows
+// where its scale is the largest, and the active set is not tried there. docs/design.md 11e
+// has the measured gap to the optimum with and without it.
 
 #include <cstdint>
 #include <vector>
