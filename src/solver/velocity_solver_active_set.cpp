@@ -1,30 +1,35 @@
-// The bounded solve's active-set level: where SNS (velocity_solver_bounds.cpp) scales a level
-// or leaves one of its bounds violated, the level is solved again as the least-squares problem
-// under its bounds that the strictly prioritised (lexicographic) optimum solves,
+// The bounded solve's active-set level (docs/design.md 11e): where SNS (velocity_solver_bounds.cpp)
+// scales a level without a certificate that the scale is the largest, leaves one of its bounds
+// violated, or a saturation of a level above may keep the level from its optimum, the level is
+// solved again as the least-squares problem under its bounds that the strictly prioritised
+// (lexicographic) optimum solves,
 //
-//   min ||A^ x - b^||^2  over  x in x_{k-1} + range(N_{k-1}),  xlo <= x <= xhi,
+//   min ||A^ x - b^||^2  over  x in x_{k-1} + range(N),  xlo <= x <= xhi,
 //                              l_g <= c_g x <= u_g  (the inequality rows of the levels <= k),
 //
 // by a primal active-set method (Nocedal & Wright, "Numerical Optimization", 2nd ed., 2006,
-// Algorithm 16.3), in the scaled coordinates x = W_q^1/2 qdot. Its working set W is SNS's
-// saturated set (fix_, c_): each iterate solves the level with W held at its bounds, exactly as
-// an SNS pass does (saturate(), then the level in Nbar: the minimum-norm x_W), then
+// Algorithm 16.3), in the scaled coordinates x = W_q^1/2 qdot. N is SNS's null space of the
+// levels above, or, where one of them saturated a bound, the null space of their rows alone
+// (rowsOnlyProjector: their images kept, their saturations among the bounds, so they may be
+// released). The working set W (fix_, c_) starts as the independent bounds active at the start
+// point; each iterate solves the level with W held at its bounds, exactly as an SNS pass does
+// (saturate(), then the level in Nbar: the minimum-norm x_W), then
 //   * steps from the current point towards x_W as far as the bounds outside W allow; the bound
 //     that blocks the step joins W;
 //   * or, where x_W holds every bound, checks the multipliers of W (wrongSignMultiplier): a
 //     bound whose multiplier says the level would be served better without it leaves W; none:
 //     x_W is the level's optimum under its bounds (KKT).
-// It starts from a feasible point: SNS's result where it holds every bound (its saturated set,
-// each at its bound there), else the state before the level where that holds them.
+// The start is a feasible point: SNS's result where it holds every bound, else the state before
+// the level where that holds them, else the end of a phase 1 (findFeasiblePoint).
 //
-// What is kept, and why (docs/design.md 11e): the active-set result replaces SNS's only where
-// it serves the level in full (its residual that of the level without bounds: SNS's scaling
-// was a false alarm, its greedy saturations the wrong ones), or where SNS left a bound
-// violated that the active set holds (a hard bound comes before the level's equalities).
-// Elsewhere the level is not servable in full and SNS's task scaling stands: it keeps the
-// direction of the level's motion (a spot slows on its path instead of leaving it), and
-// reports the scale. Bounded work: at most 3 (n + p) + 3 iterations, each one saturation and
-// one level solve (then SNS's result stands); nothing allocates.
+// What is kept: the active-set result replaces SNS's where it serves the level in full (its
+// residual that of the level without bounds: SNS's scaling was a false alarm, its saturations
+// the wrong ones), where SNS left a bound violated that the active set holds (a hard bound
+// comes before the level's equalities), or, where SNS did not scale the level, where its
+// residual is smaller. A task scale in (0, 1) that the active set cannot beat to a full
+// solution stands: it keeps the direction of the level's motion (a spot slows on its path
+// instead of leaving it), and is reported. Bounded work: at most 3 (n + p) + 3 iterations, each
+// one saturation and one level solve (then SNS's result stands); nothing allocates.
 #include <algorithm>
 #include <cmath>
 #include <limits>
