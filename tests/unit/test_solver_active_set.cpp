@@ -5,6 +5,8 @@
 // reports where no point serves the level in full (the active set then changes nothing).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "bounded_problems.hpp"
 #include "itasc/solver/velocity_solver.hpp"
 #include "lexicographic_reference.hpp"
@@ -92,6 +94,38 @@ TEST(SolverActiveSet, WhereNoPointServesTheLevelSnsScaleStands) {
   EXPECT_NEAR(r.scale, 0.75, 1e-12);
   EXPECT_EQ(r.scale, r_sns.scale);
   for (int i = 0; i < 2; ++i) EXPECT_EQ(q[i], q_sns[i]);
+}
+
+// With the default, damped options (the enumeration tests run undamped), over 3000 random
+// problems (2 to 7 joints, 1 to 3 levels, a box of half the scale): the bounds hold, and at the
+// first level where the two differ the active set never serves it worse than SNS alone (it is
+// kept only where it serves a level in full or better); the count where it serves it better.
+TEST(SolverActiveSet, WithDampingNeverWorseThanSnsAloneAtTheFirstLevelWhereTheyDiffer) {
+  std::mt19937 rng(99);
+  int kept = 0, better = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Problem p = randomProblem(rng, 2, 7, 3, 0.5);
+    SolverOptions sns_options;
+    sns_options.active_set = false;
+    VelocitySolver a = makeSolver(p, SolverOptions{}), b = makeSolver(p, sns_options);
+    Eigen::VectorXd qa(p.n), qb(p.n);
+    const SolveReport ra = a.solve(p.A, p.b, nullptr, p.lo, p.hi, qa);
+    (void)b.solve(p.A, p.b, nullptr, p.lo, p.hi, qb);
+    ASSERT_TRUE(qa.allFinite()) << "trial " << trial;
+    ASSERT_TRUE(((qa - p.lo).array() >= -1e-12).all() && ((p.hi - qa).array() >= -1e-12).all()) << "trial " << trial;
+    kept += ra.active_set_levels > 0;
+    for (std::size_t k = 0; k < p.Ak.size(); ++k) {
+      const double ra_k = (p.Ak[k] * qa - p.bk[k]).norm(), rb_k = (p.Ak[k] * qb - p.bk[k]).norm();
+      const double tol = 1e-9 * (1.0 + p.bk[k].norm());
+      if (std::abs(ra_k - rb_k) <= tol) continue;
+      ASSERT_LT(ra_k, rb_k) << "trial " << trial << " level " << k + 1 << ": served worse than by SNS alone";
+      ++better;
+      break;
+    }
+  }
+  std::printf("damped solves, 3000 problems: the active set's result kept in %d, a level served better than by\n"
+              "  SNS alone in %d, worse in none\n", kept, better);
+  EXPECT_GT(better, 0);
 }
 
 }  // namespace
