@@ -104,9 +104,10 @@ bool VelocitySolver::tryActiveSet(Level& L, int m, int dof, bool first, bool las
     restoreSns();
     return false;
   }
-  // The level's residual without bounds in that null space (SNS's where it is the same).
+  // The level's residual without bounds in that null space (SNS's where it is the same, or
+  // where SNS's is zero: the rows-only null space contains SNS's).
   double free_res = free_res2_ >= 0.0 ? std::sqrt(free_res2_) : kInf;
-  if (rows_only && level_scale_ > 0.0 && level_scale_ < 1.0) {
+  if (rows_only && level_scale_ > 0.0 && level_scale_ < 1.0 && !(free_res <= tol)) {
     nfix_ = 0;
     (void)saturate();
     SolveReport scratch;
