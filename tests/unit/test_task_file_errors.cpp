@@ -133,6 +133,7 @@ const std::vector<BadTask>& goodMessages() {
        {"not with estimator type smoother: the smoother re-linearises its window itself"}},
       {"estimator_startup_batch_negative", 40, "estimator.startup_batch", {"must be from 0 (off) to 1000000 cycles"}},
       {"solver_cholesky_fast_path_not_bool", 40, "solver.cholesky_fast_path", {"expected true or false, got 'sometimes'"}},
+      {"solver_active_set_not_bool", 40, "solver.active_set", {"expected true or false, got 'maybe'"}},
       {"estimator_startup_batch_per_cycle_one", 40, "estimator.startup_batch_per_cycle", {"must be from 2 to 1000000 stored cycles"}},
       {"estimator_type_unknown", 40, "estimator.type", {"unknown estimator type 'kalman' (ekf, ukf, particle, multi_hypothesis, smoother)"}},
       {"estimator_smoother_window_zero", 40, "estimator.window",
@@ -386,6 +387,21 @@ TEST(TaskFile, BoundsOneSidedAndBesideATrajectory) {
   EXPECT_EQ(t.outputName(t.constraints[1].output), "a.incidence");
   EXPECT_EQ(t.constraints[1].name, "za");
   EXPECT_DOUBLE_EQ(t.constraints[1].upper, 30.0 * M_PI / 180.0);
+}
+
+// solver.active_set: on by default, off where the file says false (and a non-boolean is an
+// error, in the fixture table above).
+TEST(TaskFile, SolverActiveSetDefaultsOnAndTurnsOff) {
+  std::ifstream in(fixturePath("solver_active_set_not_bool"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string dir = sourceDir() + "/tests/data/bad_tasks";
+  const std::string bad = "solver: {active_set: maybe}";
+  text.replace(text.find(bad), bad.size(), "solver: {active_set: false}");
+  EXPECT_FALSE(parseTaskFile(text, "off.yaml", dir).task.solver.active_set);
+  text.replace(text.find("solver: {active_set: false}"), std::string("solver: {active_set: false}").size(), "");
+  EXPECT_TRUE(parseTaskFile(text, "default.yaml", dir).task.solver.active_set);
 }
 
 TEST(TaskFile, TheLaserTracingExampleLoads) {
