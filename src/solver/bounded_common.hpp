@@ -1,7 +1,7 @@
 #pragma once
 // Shared by the bounded solve's two files (velocity_solver_bounds.cpp, SNS, and
-// velocity_solver_active_set.cpp): the rounding allowance of a bound check and the merge of a
-// level's report into the solve's.
+// velocity_solver_active_set.cpp): the rounding allowance of a bound check, the merge of a
+// level's report into the solve's, and a bound's row in a null space.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -24,6 +24,14 @@ inline void merge(const SolveReport& level, int priority, SolveReport& rep) {
     rep.level_not_achieved = true;
     if (rep.worst_level == 0) rep.worst_level = priority;
   }
+}
+
+/// out = N c_id^T, a bound's row carried into the null space N (n x n): N's column id for a
+/// joint (id < n, row e_id^T), N C.row(id - n)^T for an inequality row.
+template <typename Out>
+void nullSpaceColumn(const Eigen::MatrixXd& N, const Eigen::MatrixXd& C, int n, int id, Out& out) {
+  if (id < n) out = N.col(id);
+  else out.noalias() = N.lazyProduct(C.row(id - n).transpose());
 }
 
 }  // namespace itasc::bounded

@@ -147,11 +147,7 @@ bool VelocitySolver::solveWellConditioned(Level& L, int m, double eps, double to
   auto&& r = head<kFull>(L.r, m);
   auto&& Atil = topRows<kFull>(L.Atil, m);
   const double t2 = std::max({eps * eps, tol2, 64.0 * std::numeric_limits<double>::epsilon() * G.trace()});
-  C = G;
-  C.diagonal().array() -= t2;
-  if (!choleskyInPlace(C)) return false;
-  C = G;
-  if (!choleskyInPlace(C)) return false;
+  if (!choleskyAboveShift(G, C, t2)) return false;
   // x += A~^T G^-1 r, G^-1 r = L^-T L^-1 r
   coef = r;
   forwardSubstitute(C, coef);

@@ -203,14 +203,7 @@ int VelocitySolver::rowsOnlyProjector() {
     // Full rank, well above the rank tolerance (G - t2 I positive definite, as the level's
     // fast path decides it): N -= (L^-1 A~)^T (L^-1 A~), G = L L^T.
     const double t2 = std::max(tol2, 64.0 * std::numeric_limits<double>::epsilon() * G.trace());
-    U = G;
-    U.diagonal().array() -= t2;
-    bool chol = choleskyInPlace(U);
-    if (chol) {
-      U = G;
-      chol = choleskyInPlace(U);
-    }
-    if (chol) {
+    if (choleskyAboveShift(G, U, t2)) {
       forwardSubstitute(U, At);
       N_prev_.noalias() -= At.transpose().lazyProduct(At);
       rank += m;
@@ -244,9 +237,8 @@ void VelocitySolver::activeBoundsAt(const Eigen::VectorXd& x) {
     else if (std::abs(v - lo) <= tol) c = lo;
     else continue;
     const int w = nfix_;
-    auto col = NW_.col(w);  // N c_i^T
-    if (i < n_) col = N_prev_.col(i);
-    else col.noalias() = N_prev_.lazyProduct(C_.row(i - n_).transpose());
+    auto col = NW_.col(w);
+    bounded::nullSpaceColumn(N_prev_, C_, n_, i, col);
     const double gii = boundValue(i, col);
     double d2 = gii;
     for (int j = 0; j < w; ++j) {  // row w of L: L(w, j) = (G(w, j) - sum_k L(w, k) L(j, k)) / L(j, j)
@@ -378,9 +370,9 @@ bool VelocitySolver::scaleIsMaximal(const Level& L, int m) {
   // The residual of M^T mu0 + h (into g_): zero to rounding, else nu0 was no null direction.
   g_ = dx_;
   for (int c = 0; c < w; ++c) {
-    const int j = fix_[static_cast<std::size_t>(c)];
-    if (j < n_) g_.noalias() += mu[c] * N_prev_.col(j);
-    else g_.noalias() += mu[c] * N_prev_.lazyProduct(C_.row(j - n_).transpose());
+    auto col = NW_.col(c);  // free: saturate() is done with it
+    bounded::nullSpaceColumn(N_prev_, C_, n_, fix_[static_cast<std::size_t>(c)], col);
+    g_.noalias() += mu[c] * col;
   }
   if (!(g_.norm() <= 1e-8 * (1.0 + dx_.norm()))) return false;
   const double scale = -1.0 / bn, tol = 1e-9 * std::abs(scale) * (1.0 + mu.cwiseAbs().maxCoeff());

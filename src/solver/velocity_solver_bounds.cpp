@@ -56,8 +56,8 @@ int VelocitySolver::saturate() {
   // A bound's row: e_j^T for a joint, c_g for an inequality (M = C_W N, M^+ = N C_W^T (C_W N C_W^T)^+).
   for (int c = 0; c < w; ++c) {
     const int j = fix_[static_cast<std::size_t>(c)];
-    if (j < n_) NW.col(c) = N_prev_.col(j);
-    else NW.col(c).noalias() = N_prev_.lazyProduct(C_.row(j - n_).transpose());
+    auto col = NW.col(c);
+    bounded::nullSpaceColumn(N_prev_, C_, n_, j, col);
     d[c] = c_[c] - boundValue(j, x_prev_);
   }
   for (int r = 0; r < w; ++r) {
@@ -111,13 +111,7 @@ int VelocitySolver::decomposeSaturation(int w) {
     sat_chol_ = true;
     return w;
   }
-  F = G;
-  F.diagonal().array() -= t;
-  sat_chol_ = choleskyInPlace(F);
-  if (sat_chol_) {
-    F = G;
-    sat_chol_ = choleskyInPlace(F);
-  }
+  sat_chol_ = choleskyAboveShift(G, F, t);
   if (sat_chol_) return w;
   // G^+ over the eigenvalues above rounding (a joint the levels above leave no freedom to has
   // N(j, j) = 0: it cannot be set, and its direction is dropped).

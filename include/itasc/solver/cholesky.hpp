@@ -31,6 +31,19 @@ bool choleskyInPlace(const Eigen::MatrixBase<Derived>& G_) {
   return true;
 }
 
+/// F = the Cholesky factor of G where G - t I is positive definite (every eigenvalue of G then
+/// exceeds t: the well-conditioned test of the solver's fast paths, one factorisation of the
+/// shifted matrix deciding it); false otherwise (F is then scratch). F and G are m x m.
+template <typename DerivedG, typename DerivedF>
+bool choleskyAboveShift(const Eigen::MatrixBase<DerivedG>& G, const Eigen::MatrixBase<DerivedF>& F_, double t) {
+  Eigen::MatrixBase<DerivedF>& F = const_cast<Eigen::MatrixBase<DerivedF>&>(F_);
+  F = G;
+  F.diagonal().array() -= t;
+  if (!choleskyInPlace(F)) return false;
+  F = G;
+  return choleskyInPlace(F);
+}
+
 /// Y <- L^-1 Y (forward substitution, each column of Y), L lower triangular (m x m) from
 /// choleskyInPlace (its upper triangle is not read).
 template <typename DerivedL, typename DerivedY>
