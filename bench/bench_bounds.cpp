@@ -78,10 +78,11 @@ void solveBounded(benchmark::State& state, const SolverOptions& o, const char* n
   Eigen::VectorXd qdot(box.size());
   std::size_t i = 0;
   double sum = 0;
-  long saturating = 0, scaled = 0, solves = 0, active_set = 0;
+  long saturating = 0, scaled = 0, solves = 0, active_set = 0, box_path = 0;
   for (auto _ : state) {
     const std::size_t k = i++ % kProblems;
     const SolveReport r = s.solve(p.A[k], p.b[k], nullptr, lower, box, qdot);
+    box_path += r.box_path;
     saturating += r.saturated > 0;
     active_set += r.active_set_levels > 0;
     scaled += r.scaled;
@@ -92,6 +93,7 @@ void solveBounded(benchmark::State& state, const SolverOptions& o, const char* n
   state.counters["saturating"] = static_cast<double>(saturating) / static_cast<double>(solves);
   state.counters["scaled"] = static_cast<double>(scaled) / static_cast<double>(solves);
   state.counters["active_set"] = static_cast<double>(active_set) / static_cast<double>(solves);
+  state.counters["box_path"] = static_cast<double>(box_path) / static_cast<double>(solves);
   sink(name, sum);
 }
 void BM_itasc_SolveBounded(benchmark::State& state) { solveBounded(state, SolverOptions{}, "BM_itasc_SolveBounded"); }

@@ -132,6 +132,18 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
   C_.setZero(static_cast<Eigen::Index>(ineq_row_.size()), n_);
   clo_.setZero(static_cast<Eigen::Index>(ineq_row_.size()));
   chi_.setZero(static_cast<Eigen::Index>(ineq_row_.size()));
+  // The box path's workspaces (velocity_solver_box.cpp): the stacked rows of every level.
+  const int R = std::max(rows_, 1);
+  for (Eigen::MatrixXd* M : {&bx_S_, &bx_SF_, &bx_At_, &bx_K_}) M->setZero(R, n_);
+  for (Eigen::MatrixXd* M : {&bx_G_, &bx_LU_, &bx_LA_, &bx_V_, &bx_E_, &bx_M_}) M->setZero(R, R);
+  bx_P_.setZero(n_, n_);
+  for (Eigen::VectorXd* v : {&bx_y_, &bx_yb_, &bx_r_, &bx_ev_, &bx_u_, &bx_u0_}) v->setZero(R);
+  for (Eigen::VectorXd* v : {&bx_t_, &bx_w_, &bx_w2_}) v->setZero(std::max(R, n_));
+  bx_v_.setZero(n_);
+  bx_d_.setZero(n_);
+  bx_free_.assign(static_cast<std::size_t>(n_), 0);
+  bx_fixed_.assign(static_cast<std::size_t>(n_), 0);
+  bx_hold_.assign(static_cast<std::size_t>(n_), 0);
 }
 
 template <bool kFull>

@@ -373,6 +373,32 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
   return solveBounded(A, b, active, lower, upper, &row_lower, &row_upper, qdot);
 }
 
+void VelocitySolver::solveGeneral(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                                  SolveReport& rep) {
+  x_.setZero();
+  if (levels_.size() > 1 || n_modified_) N_.setIdentity();  // one level: N_ stays I unless saturated
+  n_modified_ = false;
+  int dof = n_;
+  bool first = true;
+  higher_saturated_ = false;
+  for (std::size_t k = 0; k < levels_.size(); ++k) {
+    Level& L = levels_[k];
+    const int m = packLevel(L, A, b, active);
+    L.packed = m;
+    const int g0 = k == 0 ? 0 : ineq_end_[k - 1];
+    np_ = ineq_end_[k];
+    bool own = false;  // the level has inequality rows of its own that count
+    for (int g = g0; g < np_; ++g) own = own || ion_[static_cast<std::size_t>(g)];
+    if (m == 0 && !own) continue;
+    const bool last = k + 1 == levels_.size();
+    level_index_ = static_cast<int>(k);
+    const int taken = solveLevelBounded(L, m, dof, first, last, rep);
+    higher_saturated_ = higher_saturated_ || nfix_ > 0;
+    first = false;
+    if (!last) dof -= taken;
+  }
+}
+
 SolveReport VelocitySolver::solveBounded(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
                                          const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
                                          const Eigen::VectorXd* row_lower, const Eigen::VectorXd* row_upper,
@@ -409,28 +435,10 @@ SolveReport VelocitySolver::solveBounded(const Eigen::MatrixXd& A, const Eigen::
     rep.status = SolverStatus::Failed;
     return rep;
   }
-  x_.setZero();
-  if (levels_.size() > 1 || n_modified_) N_.setIdentity();  // one level: N_ stays I unless saturated
-  n_modified_ = false;
-  int dof = n_;
-  bool first = true;
-  higher_saturated_ = false;
-  for (std::size_t k = 0; k < levels_.size(); ++k) {
-    Level& L = levels_[k];
-    const int m = packLevel(L, A, b, active);
-    L.packed = m;
-    const int g0 = k == 0 ? 0 : ineq_end_[k - 1];
-    np_ = ineq_end_[k];
-    bool own = false;  // the level has inequality rows of its own that count
-    for (int g = g0; g < np_; ++g) own = own || ion_[static_cast<std::size_t>(g)];
-    if (m == 0 && !own) continue;
-    const bool last = k + 1 == levels_.size();
-    level_index_ = static_cast<int>(k);
-    const int taken = solveLevelBounded(L, m, dof, first, last, rep);
-    higher_saturated_ = higher_saturated_ || nfix_ > 0;
-    first = false;
-    if (!last) dof -= taken;
-  }
+  // No inequality row counts: the box path, where it takes the problem (velocity_solver_box.cpp).
+  bool box = opt_.box_path && opt_.cholesky_fast_path;
+  for (std::size_t g = 0; box && g < ion_.size(); ++g) box = ion_[g] == 0;
+  if (!(box && solveBox(A, b, active, rep))) solveGeneral(A, b, active, rep);
   // Rounding, or a saturation the null space could not carry: clip, and say so if it mattered
   // (without a saturation or a scale, every level passed withinBounds: x is in the box to
   // rounding, and is left as the unbounded solve computed it).

@@ -217,7 +217,11 @@ TEST(SolverInequalities, AnInequalityNotReachedChangesNothingBitForBit) {
   for (int trial = 0; trial < 500; ++trial) {
     InequalityProblem q = randomInequalityProblem(rng, 7, 3, 10, 1e6);  // wide: never reached
     VelocitySolver with = makeInequalitySolver(q, SolverOptions{});
-    VelocitySolver without = makeSolver(q.p, SolverOptions{});
+    // Without inequality rows the box path would take the problem (the same to rounding, not
+    // bit for bit: test_solver_box.cpp); the general path is what the inequality rows join.
+    SolverOptions general;
+    general.box_path = false;
+    VelocitySolver without = makeSolver(q.p, general);
     Eigen::VectorXd a(q.p.n), b(q.p.n);
     const SolveReport ra = with.solve(q.A, q.b, nullptr, q.p.lo, q.p.hi, q.rlo, q.rhi, a);
     const SolveReport rb = without.solve(q.p.A, q.p.b, nullptr, q.p.lo, q.p.hi, b);

@@ -25,6 +25,12 @@ struct SolverOptions {
   /// set (velocity_solver_active_set.cpp) and keep that where it does better. Off: SNS alone
   /// (cheaper where bounds bind; docs/design.md 11e has what it costs and gains).
   bool active_set = true;
+  /// The bounded solve where no inequality row counts (joint bounds only): the same SNS passes
+  /// and active-set iterations in reduced coordinates, a saturated joint a removed column of the
+  /// levels' stacked rows (velocity_solver_box.cpp), instead of n x n null-space projectors: the
+  /// same qdot and report to rounding, where every level solve is undamped and its rank decisions
+  /// are clear of rounding (else, and off, the general path).
+  bool box_path = true;
 };
 
 }  // namespace itasc

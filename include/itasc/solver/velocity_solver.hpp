@@ -131,6 +131,8 @@ struct SolveReport {
   /// where it could be served in full, left a bound violated, or could do better without a
   /// saturation of a level above)
   int active_set_levels = 0;
+  /// bounded solve: solved by the box path (SolverOptions::box_path), not the general one
+  bool box_path = false;
   /// bounded solve: some bound could not be met by saturation (rank-deficient null space) and
   /// qdot was clipped into the bounds after the solve: priorities may be broken in this cycle.
   bool clipped = false;
@@ -177,7 +179,8 @@ class VelocitySolver {
   bool setWeight(int row, double weight);
 
   /// The projector onto the null space of the levels above the last one (scaled coordinates
-  /// x = W_q^1/2 qdot), as left by the last solve. For tests and diagnostics.
+  /// x = W_q^1/2 qdot), as left by the last solve (a bounded solve by the box path forms none:
+  /// then as the solve before left it). For tests and diagnostics.
   const Eigen::MatrixXd& nullSpaceProjector() const { return N_; }
 
   int numLevels() const { return static_cast<int>(levels_.size()); }
@@ -293,6 +296,41 @@ class VelocitySolver {
   SolveReport solveBounded(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
                            const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, const Eigen::VectorXd* row_lower,
                            const Eigen::VectorXd* row_upper, Eigen::VectorXd& qdot);
+
+  /// The bounded solve's levels by the general path (SNS, then the active set), into x_ and rep.
+  void solveGeneral(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active, SolveReport& rep);
+  /// The box path (velocity_solver_box.cpp, SolverOptions::box_path): the bounded solve where
+  /// no inequality row counts, in reduced coordinates. Per level the same SNS passes
+  /// (boxSnsLevel) and active-set iterations (boxActiveSet) as the general path, each one
+  /// solve of the levels' stacked rows on the free joints (boxFace). False where it declines
+  /// (a damped or rank-deficient solve, a rank decision near rounding): the general path then
+  /// solves the problem from the start. On success x_ and rep hold the result.
+  bool solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active, SolveReport& rep);
+  bool boxSnsLevel(Level& L, int m, bool first, SolveReport& rep);
+  bool boxActiveSet(Level& L, int m, SolveReport& rep, bool& kept);
+  bool boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& converged);
+  /// One face: x_ = x_prev_ + the minimum-norm step that holds the rows of the levels above
+  /// (rows [0, bx_p_) of bx_S_), sets the fixed joints (bx_fixed_) to bx_v_ and serves the
+  /// level's m rows at `target` (least squares where the free joints cannot); beta_ its response
+  /// to the target (want_beta), bx_r_ the level's residual. Returns the level's rank, or kBoxBail;
+  /// where fewer than stop_rank directions are left, returns their number without solving.
+  int boxFace(Level& L, int m, const Eigen::VectorXd& target, int stop_rank, bool want_beta, SolveReport& rep);
+  /// The level's solve in null(U_F) the general eigen path would make (damped, rank-truncated),
+  /// on A~ = A^_F P (m x f); returns the level's rank (velocity_solver_box.cpp).
+  int boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, int m, int f, int meaningful, bool normal,
+                     const Eigen::VectorXd& target, bool want_beta, SolveReport& rep);
+  /// The Cholesky factor of U_F U_F^T (U: the rows above, F: the joints not fixed) into bx_LU_;
+  /// false where a pivot is within rounding of zero (U_F is near rank deficient).
+  bool boxUpperFactor();
+  bool boxActiveBoundsAt(const Eigen::VectorXd& x);
+  /// The working-set entry to release (wrongSignMultiplier), -1 for none, -2 declined.
+  int boxWrongSignMultiplier(int m);
+  static constexpr int kBoxBail = -1000;
+  Eigen::MatrixXd bx_S_, bx_SF_, bx_G_, bx_LU_, bx_LA_, bx_P_, bx_At_, bx_V_, bx_E_, bx_M_, bx_K_;
+  Eigen::VectorXd bx_v_, bx_y_, bx_yb_, bx_r_, bx_ev_, bx_t_, bx_u_, bx_u0_, bx_d_, bx_w_, bx_w2_;
+  std::vector<int> bx_free_;
+  std::vector<std::uint8_t> bx_fixed_, bx_hold_;
+  int bx_p_ = 0;  // rows of the levels above the current one in bx_S_
 
   std::vector<Level> levels_;
   std::vector<std::pair<int, int>> row_place_;  // row -> (level, index within it)

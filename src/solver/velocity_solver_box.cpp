@@ -1,0 +1,743 @@
+// The bounded solve's box path (SolverOptions::box_path; docs/design.md 11f): where no
+// inequality row counts, every bound is a joint's, and saturating a joint removes its column.
+// Everything is in the scaled coordinates x = W_q^1/2 qdot. With U the rows of the levels above
+// (their images held: U x = U x_{k-1}), A^ the level's m rows, W the fixed joints of a pass
+// (saturated, or held by a level above) and F the free ones, SNS's pass and the active set's
+// iterate are one face (boxFace):
+//
+//   x = x_{k-1} + d,   d_W = c_W - x_{k-1,W},   d_F the minimum-norm step with
+//   U_F d_F = -U_W d_W   and   A^_F d_F = b^ - A^ x_{k-1} - A^_W d_W
+//   (the last in least squares where F leaves fewer than m directions in null(U_F)).
+//
+// That is the general path's x~ + A~^#(b^ - A^ x~) (velocity_solver.hpp): Nbar is the
+// projector onto null(U) with x_W = 0, and x~'s move is orthogonal to range(Nbar), so the sum
+// of the two minimum-norm steps is the minimum-norm step. Where (U_F; A^_F) = S_F has full row
+// rank, d_F = S_F^T (S_F S_F^T)^-1 (u; r), by one Cholesky factor of the (p + m)-square stacked
+// Gram matrix: its trailing block after the p rows above is the Schur complement
+// A^_F P_F A^_F^T = A~ A~^T of the general path, and its shifted Cholesky (A~ A~^T - t^2 I
+// positive definite) is the same undamped, full-rank test as the general fast path's. Else the
+// level's least squares in null(U_F) by the eigen-decomposition of that Schur complement, with
+// the general eigen path's rank and damping rules (a damped solve: declined).
+//
+// Around the faces the algorithm is the general path's, step for step and with the same tests
+// and tolerances (attemptLevel, needsActiveSet, tryActiveSet, activeSetLevel, activeBoundsAt,
+// wrongSignMultiplier); only the primitives change:
+//   * the joints a level above saturated are held (bx_hold_) in the SNS passes below; in the
+//     active set they are bounds like the others (the rows-only null space);
+//   * a bound's multiplier: mu = N(W, W)^-1 (N A^^T r)_W, N = I - K^T K from the rows above;
+//   * an active bound's independence: N_W(i, i) = 1 - u_i^T (U_F U_F^T)^-1 u_i.
+// The path declines (false: the general path solves the problem from the start) where a solve
+// would be damped, where U_F is near rank deficient (a pivot^2 of U_F U_F^T below 1e-8 of its
+// diagonal: a level above rank deficient, or a saturation the null space barely carries), and
+// at a rank stop where the general path's LP certificate (scaleIsMaximal) could change which
+// result stands. Nothing allocates; every loop is bounded as in the general path.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+
+#include "itasc/solver/cholesky.hpp"
+#include "itasc/solver/symmetric_eigen.hpp"
+#include "itasc/solver/velocity_solver.hpp"
+#include "bounded_common.hpp"
+
+namespace itasc {
+
+using bounded::kInf;
+using bounded::merge;
+
+namespace {
+
+// A pivot^2 of the rows above's Gram matrix relative to its diagonal: at most kDependent, the
+// row is a combination of those before it on F (a level above left rank deficient, as the
+// general path's projector leaves it: its rank directions only); at least kPivot, independent;
+// in between, declined.
+constexpr double kPivot = 1e-8, kDependent = 1e-12;
+
+/// The q x q G (lower triangle) factored over its first p columns in place, G = L L^T there,
+/// each pivot checked against its diagonal: a dependent row gets a zero column in L (and is
+/// implied by the others). The trailing (q - p) block is left as the Schur complement
+/// G_kk - L_kU L_kU^T. False for a pivot between the two thresholds; `rank` the rows kept.
+bool partialCholesky(Eigen::Ref<Eigen::MatrixXd> G, int p, int q, int& rank) {
+  rank = 0;
+  for (int j = 0; j < p; ++j) {
+    const double diag = G(j, j);
+    double d = diag;
+    for (int k = 0; k < j; ++k) d -= G(j, k) * G(j, k);
+    if (!std::isfinite(d)) return false;
+    if (d <= kDependent * diag) {
+      for (int i = j; i < q; ++i) G(i, j) = 0.0;
+      continue;
+    }
+    if (!(d > kPivot * diag)) return false;
+    ++rank;
+    d = std::sqrt(d);
+    G(j, j) = d;
+    for (int i = j + 1; i < q; ++i) {
+      double s = G(i, j);
+      for (int k = 0; k < j; ++k) s -= G(i, k) * G(j, k);
+      G(i, j) = s / d;
+    }
+  }
+  for (int a = p; a < q; ++a)
+    for (int b = p; b <= a; ++b) {
+      double s = G(a, b);
+      for (int k = 0; k < p; ++k) s -= G(a, k) * G(b, k);
+      G(a, b) = s;
+    }
+  return true;
+}
+
+/// Y <- L^+ Y and y <- L^-T y for a factor with zero columns (partialCholesky): a dependent
+/// row's entry is 0 (the minimum-norm solution over the rows kept).
+template <typename DerivedL, typename DerivedY>
+void forwardSkip(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& Y) {
+  const Eigen::Index m = L.rows();
+  for (Eigen::Index c = 0; c < Y.cols(); ++c)
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (L(i, i) == 0.0) {
+        Y(i, c) = 0.0;
+        continue;
+      }
+      double s = Y(i, c);
+      for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * Y(k, c);
+      Y(i, c) = s / L(i, i);
+    }
+}
+template <typename DerivedL, typename DerivedY>
+void backwardSkip(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& y) {
+  const Eigen::Index m = L.rows();
+  for (Eigen::Index i = m - 1; i >= 0; --i) {
+    if (L(i, i) == 0.0) {
+      y[i] = 0.0;
+      continue;
+    }
+    double s = y[i];
+    for (Eigen::Index k = i + 1; k < m; ++k) s -= L(k, i) * y[k];
+    y[i] = s / L(i, i);
+  }
+}
+
+}  // namespace
+
+bool VelocitySolver::boxUpperFactor() {
+  const int p = bx_p_;
+  if (p == 0) return true;
+  auto L = bx_LU_.topLeftCorner(p, p);
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; b <= a; ++b) {
+      double s = 0.0;
+      for (int j = 0; j < n_; ++j)
+        if (!bx_fixed_[static_cast<std::size_t>(j)]) s += bx_S_(a, j) * bx_S_(b, j);
+      L(a, b) = s;
+    }
+  int rank = 0;
+  return partialCholesky(L, p, p, rank);
+}
+
+int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, int m, int f, int meaningful,
+                                   bool normal, const Eigen::VectorXd& target, bool want_beta, SolveReport& rep) {
+  // The general eigen path (solveByEigen) on A~ (m x f, the level in null(U_F)), its residual
+  // in bx_r_: dF (bx_t_) += the damped pseudoinverse's step, beta_ on the free joints. Rows
+  // form M = A~ A~^T (m x m), or, without rows above and fewer free joints than rows, the normal
+  // form M = A~^T A~ (f x f): the same non-zero eigenvalues s_i^2, the smaller matrix. Where
+  // M is at most 3 x 3 and every meaningful eigenvalue is clear of the rank threshold (100 x
+  // zero2), no direction is dropped and the step is (M + lambda^2 I)^-1 by Cholesky, lambda
+  // from sigma_min of the closed-form eigenvalues; else by the Jacobi eigen-decomposition, as
+  // the general path. Returns the level's rank.
+  const double eps = opt_.damping_threshold, tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
+  const int d = normal ? f : m;
+  auto M = bx_E_.topLeftCorner(d, d);
+  if (normal)
+    M.noalias() = At.transpose().lazyProduct(At);
+  else
+    M.noalias() = At.lazyProduct(At.transpose());
+  auto ev = bx_ev_.head(d);
+  const bool small = d <= 3;
+  if (small) {
+    if (d == 1) {
+      ev[0] = M(0, 0);
+    } else if (d == 2) {
+      const double h = 0.5 * (M(0, 0) + M(1, 1)), g = std::hypot(0.5 * (M(0, 0) - M(1, 1)), M(1, 0));
+      ev[1] = h + g;
+      ev[0] = ev[1] > 0.0 ? (M(0, 0) * M(1, 1) - M(1, 0) * M(1, 0)) / ev[1] : 0.0;
+    } else {
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(Eigen::Matrix3d(M), Eigen::EigenvaluesOnly);
+      ev = es.eigenvalues();
+    }
+  } else {
+    auto Mc = bx_M_.topLeftCorner(d, d);
+    Mc = M;
+    (void)symmetricEigen(Mc, ev, bx_V_.topLeftCorner(d, d));
+  }
+  const double zero2 = std::max(tol2, 64.0 * std::numeric_limits<double>::epsilon() * std::max(ev[d - 1], 0.0));
+  // A 3 x 3 rows form with one eigenvalue at rounding (a level rank short on F): its direction
+  // v0, the normalised largest cross product of two columns of M, and its Rayleigh quotient
+  // (accurate to rounding in M, as Jacobi's eigenvalue): dropped where that is clearly below zero2.
+  bool dropped = false;
+  Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
+  if (d == 3 && !normal && meaningful == 3 && !(ev[0] > 100.0 * zero2) && ev[1] > 100.0 * zero2) {
+    const Eigen::Matrix3d M3 = M;
+    const Eigen::Vector3d c01 = M3.col(0).cross(M3.col(1)), c02 = M3.col(0).cross(M3.col(2)),
+                          c12 = M3.col(1).cross(M3.col(2));
+    const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+    v0 = n01 >= n02 && n01 >= n12 ? c01 : (n02 >= n12 ? c02 : c12);
+    if (v0.squaredNorm() > 0.0) {
+      v0.normalize();
+      const double rq = v0.dot(M3 * v0);
+      if (rq <= 0.01 * zero2) dropped = true, ev[0] = rq;
+    }
+  }
+  const double sigma_min = std::sqrt(std::max(ev[d - meaningful], 0.0));
+  double lambda2 = 0.0;
+  if (sigma_min < eps) {
+    const double ratio = sigma_min / eps;
+    lambda2 = opt_.max_damping * opt_.max_damping * (1.0 - ratio * ratio);
+    if (lambda2 > 0) rep.damped = true;
+  }
+  rep.sigma_min = std::min(rep.sigma_min, sigma_min);
+  auto dF = bx_t_.head(f);
+  auto res = bx_r_.head(m);
+  if (small && meaningful == d && (ev[0] > 100.0 * zero2 || dropped)) {
+    // (M + lambda^2 I)^-1 over the directions kept: a dropped v0 is lifted to ev_max (any
+    // positive value would do) and projected out of the right-hand side.
+    auto F = bx_V_.topLeftCorner(d, d);
+    F = M;
+    F.diagonal().array() += lambda2;
+    if (dropped) F.noalias() += ev[d - 1] * (v0 * v0.transpose());
+    if (choleskyInPlace(F)) {
+      auto c = bx_w_.head(f);
+      auto step = [&](const auto& rhs_k) {  // c = A~^# (lambda) rhs_k, in joint space (f)
+        if (normal) {
+          auto v = c.head(f);
+          v.noalias() = At.transpose().lazyProduct(rhs_k);
+          forwardSubstitute(F, v);
+          backwardSubstitute(F, v);
+        } else {
+          auto y = bx_w2_.head(m);
+          y = rhs_k;
+          if (dropped) y -= v0.dot(y) * v0;
+          forwardSubstitute(F, y);
+          backwardSubstitute(F, y);
+          c.head(f).noalias() = At.transpose().lazyProduct(y);
+        }
+      };
+      if (want_beta) {
+        step(target.head(m));
+        for (int j = 0; j < f; ++j) beta_[bx_free_[static_cast<std::size_t>(j)]] = c[j];
+      }
+      step(res);
+      dF += c.head(f);
+      return meaningful - (dropped ? 1 : 0);
+    }
+  }
+  if (small) {  // the Jacobi decomposition after all
+    auto Mc = bx_M_.topLeftCorner(d, d);
+    Mc = M;
+    (void)symmetricEigen(Mc, ev, bx_V_.topLeftCorner(d, d));
+  }
+  const auto V = bx_V_.topLeftCorner(d, d);
+  auto coef = bx_yb_.head(d);
+  auto weigh = [&] {
+    for (int i = 0; i < d; ++i) {
+      const double si2 = (i >= d - meaningful && ev[i] > zero2) ? ev[i] : 0.0, den = si2 + lambda2;
+      coef[i] = (si2 > 0 && den > 0) ? coef[i] / den : 0.0;
+    }
+  };
+  int rank = 0;
+  for (int i = 0; i < d; ++i) rank += i >= d - meaningful && ev[i] > zero2;
+  auto apply = [&](const auto& rhs_k, auto&& out) {  // out = A~^# (lambda) rhs_k (f)
+    auto w = bx_w2_.head(std::max(m, f));
+    if (normal) {
+      w.head(f).noalias() = At.transpose().lazyProduct(rhs_k);
+      coef.noalias() = V.transpose().lazyProduct(w.head(f));
+      weigh();
+      out.noalias() = V.lazyProduct(coef);
+    } else {
+      coef.noalias() = V.transpose().lazyProduct(rhs_k);
+      weigh();
+      w.head(m).noalias() = V.lazyProduct(coef);
+      out.noalias() = At.transpose().lazyProduct(w.head(m));
+    }
+  };
+  if (want_beta) {
+    auto bF = bx_w_.head(f);
+    apply(target.head(m), bF);
+    for (int j = 0; j < f; ++j) beta_[bx_free_[static_cast<std::size_t>(j)]] = bF[j];
+  }
+  auto step = bx_w_.head(f);
+  apply(res, step);
+  dF += step;
+  return rank;
+}
+
+int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int stop_rank, bool want_beta,
+                            SolveReport& rep) {
+  const int p = bx_p_, q = p + m;
+  int f = 0;
+  for (int j = 0; j < n_; ++j)
+    if (!bx_fixed_[static_cast<std::size_t>(j)]) bx_free_[static_cast<std::size_t>(f++)] = j;
+  // rhs = (u; r): u = -U_W d_W, r = b^ - A^ x_{k-1} - A^_W d_W.
+  auto rhs = bx_y_.head(q);
+  rhs.head(p).setZero();
+  for (int i = 0; i < m; ++i) rhs[p + i] = target[i] - bx_S_.row(p + i).dot(x_prev_);
+  x_ = x_prev_;
+  for (int j = 0; j < n_; ++j) {
+    if (!bx_fixed_[static_cast<std::size_t>(j)]) continue;
+    const double d = bx_v_[j] - x_prev_[j];
+    x_[j] = bx_v_[j];
+    if (d != 0.0) rhs.noalias() -= d * bx_S_.col(j).head(q);
+  }
+  auto SF = bx_SF_.topLeftCorner(q, f);
+  for (int c = 0; c < f; ++c) SF.col(c) = bx_S_.col(bx_free_[static_cast<std::size_t>(c)]).head(q);
+  auto G = bx_G_.topLeftCorner(q, q);
+  G.noalias() = SF.lazyProduct(SF.transpose());
+  int rank_u = 0;
+  if (!partialCholesky(G, p, q, rank_u)) return kBoxBail;
+  const int freedom = f - rank_u;  // the directions null(U_F) leaves the level
+  if (freedom < m && freedom < stop_rank) return freedom;  // a rank stop: no solve needed
+  if (rank_u < p) bx_u0_.head(p) = rhs.head(p);  // to check the dependent rows are held
+  const double eps = opt_.damping_threshold, tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
+  auto dF = bx_t_.head(f);
+  if (want_beta) beta_.setZero();
+  int rank = 0;
+  // Full row rank where the Schur complement A~ A~^T - t^2 I is positive definite (the general
+  // fast path's test): one stacked solve, d_F = S_F^T G^-1 (u; r).
+  bool exact = false;
+  if (freedom >= m && opt_.cholesky_fast_path) {
+    auto Sig = G.bottomRightCorner(m, m);
+    auto F = bx_E_.topLeftCorner(m, m);
+    const double t2 = std::max({eps * eps, tol2, 64.0 * std::numeric_limits<double>::epsilon() * Sig.trace()});
+    exact = choleskyAboveShift(Sig, F, t2);
+    if (exact) Sig.triangularView<Eigen::Lower>() = F.triangularView<Eigen::Lower>();
+  }
+  if (exact) {
+    forwardSkip(G, rhs);
+    backwardSkip(G, rhs);
+    dF.noalias() = SF.transpose().lazyProduct(rhs);
+    if (want_beta) {
+      auto yb = bx_yb_.head(q);
+      yb.head(p).setZero();
+      yb.tail(m) = target.head(m);
+      forwardSkip(G, yb);
+      backwardSkip(G, yb);
+      for (int c = 0; c < f; ++c) beta_[bx_free_[static_cast<std::size_t>(c)]] = SF.col(c).dot(yb);
+    }
+    rank = m;
+    rep.sigma_min = std::min(rep.sigma_min, eps);  // known only to exceed the threshold
+    rep.sigma_min_bounded = true;
+  } else {
+    // The general eigen path in null(U_F): d_F = d0 + A~^T V diag(1 / (s^2 + lambda^2)) V^T
+    // (r - A^_F d0) over the level's rank directions, d0 = U_F^T (U_F U_F^T)^+ u, A~ = A^_F P,
+    // P = I - K^T K, K = L_UU^+ U_F, A~ A~^T = V diag(s^2) V^T; damped as that path damps.
+    const auto LU = G.topLeftCorner(p, p);
+    auto K = bx_At_.topLeftCorner(p, f);
+    K = SF.topRows(p);
+    forwardSkip(LU, K);
+    auto z = bx_u_.head(p);
+    z = rhs.head(p);
+    forwardSkip(LU, z);
+    dF.noalias() = K.transpose().lazyProduct(z);
+    const int meaningful = std::min(m, freedom);  // the others are structural zeros
+    if (meaningful > 0) {
+      auto At = bx_At_.block(p, 0, m, f);
+      if (p > 0) {
+        auto P = bx_P_.topLeftCorner(f, f);
+        P.setIdentity();
+        P.noalias() -= K.transpose().lazyProduct(K);
+        At.noalias() = SF.bottomRows(m).lazyProduct(P);
+      } else {
+        At = SF.bottomRows(m);  // no rows above: P = I
+      }
+      auto res = bx_r_.head(m);
+      res = rhs.tail(m);
+      if (p > 0) res.noalias() -= SF.bottomRows(m).lazyProduct(dF);
+      rank = boxDampedSolve(At, m, f, meaningful, p == 0 && freedom < m, target, want_beta, rep);
+    }
+  }
+  // A dependent row above is held where its rhs agrees with the rows it depends on (the
+  // saturation is reachable in the null space); else the general path's least squares: declined.
+  for (int j = 0; j < p && rank_u < p; ++j)
+    if (G(j, j) == 0.0 && !(std::abs(SF.row(j).dot(dF) - bx_u0_[j]) <= 1e-9 * (1.0 + std::abs(bx_u0_[j]))))
+      return kBoxBail;
+  for (int c = 0; c < f; ++c) x_[bx_free_[static_cast<std::size_t>(c)]] += dF[c];
+  // The level's residual at its target.
+  auto r = bx_r_.head(m);
+  r = target.head(m);
+  r.noalias() -= bx_S_.middleRows(p, m).lazyProduct(x_);
+  if (r.cwiseAbs().maxCoeff() > opt_.residual_tolerance) {
+    rep.level_not_achieved = true;
+    if (rep.worst_level == 0) rep.worst_level = L.priority;
+  }
+  return rank;
+}
+
+bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep) {
+  // attemptLevel without inequality rows (no seeds), by faces.
+  x_prev_ = x_;
+  nfix_ = 0;
+  int best_nfix = -1, rank0 = -1;
+  double best_s = -1.0;
+  bool certificate = false;  // a rank stop where the general path asks scaleIsMaximal
+  SolveReport best_trial, trial0;
+  const Eigen::VectorXd& target = L.bhat0;
+  for (int pass = 0; pass <= n_; ++pass) {
+    for (int j = 0; j < n_; ++j) {
+      bx_fixed_[static_cast<std::size_t>(j)] = bx_hold_[static_cast<std::size_t>(j)];
+      bx_v_[j] = x_prev_[j];
+    }
+    for (int c = 0; c < nfix_; ++c) {
+      const int j = fix_[static_cast<std::size_t>(c)];
+      bx_fixed_[static_cast<std::size_t>(j)] = 1;
+      bx_v_[j] = c_[c];
+    }
+    SolveReport trial;
+    trial.sigma_min = 1e300;
+    const int rank = boxFace(L, m, target, rank0 < 0 ? 0 : rank0, true, trial);
+    if (rank == kBoxBail) return false;
+    if (rank0 < 0) rank0 = rank, trial0 = trial;
+    if (pass == 0) free_res2_ = bx_r_.head(m).squaredNorm();  // the level without bounds
+    if (rank < rank0) {  // this saturation costs the level rank: the best found stands
+      certificate = opt_.active_set && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m && rank + 1 == m;
+      break;
+    }
+    if (withinBounds(x_)) {  // fits: the level is served in full
+      level_scale_ = 1.0;
+      level_fit_ = true;
+      level_held_ = nfix_ == 0 || !opt_.active_set || allBoundsHeld(x_);
+      merge(trial, L.priority, rep);
+      countSaturated(rep);
+      return true;
+    }
+    // a = x(0) = x(1) - beta; the largest s with a + s beta in the box, and the critical joint.
+    x1_ = x_;
+    if (first && nfix_ == 0)
+      x_.setZero();
+    else
+      x_ -= beta_;
+    double s_lo = 0.0, s_hi = 1.0, crit_s = kInf, crit_c = 0.0;
+    int crit = -1;
+    for (int i = 0; i < n_; ++i) {
+      if (saturated(i)) continue;
+      const double a = x_[i], beta = x1_[i] - a, lo = xlo_[i], hi = xhi_[i];
+      const bool below_hi = a <= hi + bounded::slack(hi), above_lo = a >= lo - bounded::slack(lo);
+      double up = kInf, dn = -kInf, cross = 0.0;
+      if (std::abs(beta) <= 1e-12 * std::max(1.0, std::abs(a))) {
+        if (!below_hi) up = -kInf, cross = hi;
+        else if (!above_lo) up = -kInf, cross = lo;
+      } else if (beta > 0) {
+        up = (hi - a) / beta, dn = (lo - a) / beta, cross = hi;
+        if (below_hi) up = std::max(up, 0.0);
+        if (above_lo) dn = std::min(dn, 0.0);
+      } else {
+        up = (lo - a) / beta, dn = (hi - a) / beta, cross = lo;
+        if (above_lo) up = std::max(up, 0.0);
+        if (below_hi) dn = std::min(dn, 0.0);
+      }
+      s_hi = std::min(s_hi, up);
+      s_lo = std::max(s_lo, dn);
+      if (up < 1.0 && up < crit_s) crit_s = up, crit = i, crit_c = cross;
+    }
+    if (s_lo <= s_hi && s_hi > best_s) {
+      best_s = s_hi;
+      best_nfix = nfix_;
+      best_trial = trial;
+      best_a_ = x_;
+      best_beta_ = x1_ - x_;
+    }
+    if (crit < 0) break;
+    fix_[static_cast<std::size_t>(nfix_)] = crit;
+    c_[nfix_] = crit_c;
+    ++nfix_;
+  }
+  const bool feasible = best_nfix >= 0;
+  const double s = feasible ? std::max(best_s, 0.0) : 0.0;
+  nfix_ = feasible ? best_nfix : 0;
+  SolveReport fin;
+  if (feasible) {
+    x_ = best_a_;
+    x_.noalias() += s * best_beta_;
+    fin = best_trial;
+    auto r = bx_r_.head(m);
+    r = s * target.head(m);
+    r.noalias() -= L.Ahat.topRows(m).lazyProduct(x_);
+    fin.level_not_achieved = r.cwiseAbs().maxCoeff() > opt_.residual_tolerance;
+  } else {
+    // No scale fits: the level stands still (the report of its solve at a zero residual).
+    x_ = x_prev_;
+    fin = trial0;
+    fin.level_not_achieved = false;
+    fin.worst_level = 0;
+  }
+  if (s < 1.0) {
+    fin.level_not_achieved = true;
+    rep.scaled = true;
+    rep.scale = std::min(rep.scale, s);
+    if (rep.scaled_level == 0) rep.scaled_level = L.priority;
+  }
+  level_scale_ = s;
+  level_fit_ = false;
+  level_held_ = !opt_.active_set || allBoundsHeld(x_);
+  merge(fin, L.priority, rep);
+  countSaturated(rep);
+  // The general path's certificate may skip the active set here, and that can decide the result.
+  return !(certificate && !higher_saturated_ && !(s > 0.0 && s < 1.0));
+}
+
+bool VelocitySolver::boxActiveBoundsAt(const Eigen::VectorXd& x) {
+  // activeBoundsAt: the joints at a bound, each kept where it is independent of those kept
+  // before it and of the rows above (N_W(i, i) > 1e-10 max(1, N(i, i))).
+  const int p = bx_p_;
+  nfix_ = 0;
+  std::fill(bx_fixed_.begin(), bx_fixed_.end(), std::uint8_t{0});
+  if (p > 0) {
+    bx_LA_.topLeftCorner(p, p) = bx_LU_.topLeftCorner(p, p);  // U U^T, every joint free
+    auto K = bx_K_.topLeftCorner(p, n_);  // K = L^+ U: N = I - K^T K
+    K = bx_S_.topRows(p);
+    forwardSkip(bx_LA_.topLeftCorner(p, p), K);
+  }
+  auto u = bx_u_.head(p);
+  for (int i = 0; i < n_; ++i) {
+    const double v = x[i], lo = xlo_[i], hi = xhi_[i], tol = 1e-9 * std::max(1.0, std::abs(v));
+    double c = 0.0;
+    if (std::abs(v - hi) <= tol) c = hi;
+    else if (std::abs(v - lo) <= tol) c = lo;
+    else continue;
+    if (p > 0) {
+      const double gii = 1.0 - bx_K_.col(i).head(p).squaredNorm();
+      u = bx_S_.col(i).head(p);
+      forwardSkip(bx_LU_.topLeftCorner(p, p), u);
+      if (!(1.0 - u.squaredNorm() > 1e-10 * std::max(1.0, gii))) continue;  // dependent on those kept
+    }
+    fix_[static_cast<std::size_t>(nfix_)] = i;
+    c_[nfix_] = c;
+    ++nfix_;
+    bx_fixed_[static_cast<std::size_t>(i)] = 1;
+    if (p > 0 && !boxUpperFactor()) return false;  // kept by the general path's 1e-10, near rounding here
+  }
+  return true;
+}
+
+int VelocitySolver::boxWrongSignMultiplier(int m) {
+  // wrongSignMultiplier: h = N A^^T r with N = I - K^T K the projector onto null(U) (K =
+  // L_UU^+ U, every joint), mu = N(W, W)^-1 h_W, the general path's formula (its least squares
+  // where the face's solve was damped, too).
+  const int w = nfix_, p = bx_p_;
+  if (w == 0) return -1;
+  Eigen::VectorXd& g = bx_d_;
+  g.noalias() = bx_S_.middleRows(p, m).transpose().lazyProduct(bx_r_.head(m));
+  auto G = Gw_.topLeftCorner(w, w);
+  auto mu = dw_.head(w);
+  if (p > 0) {
+    const auto K = bx_K_.topLeftCorner(p, n_);  // boxActiveBoundsAt's
+    auto t = bx_yb_.head(p);
+    t.noalias() = K.lazyProduct(g);
+    g.noalias() -= K.transpose().lazyProduct(t);  // h
+    for (int a = 0; a < w; ++a) {
+      const int ja = fix_[static_cast<std::size_t>(a)];
+      for (int b = 0; b <= a; ++b) {
+        const int jb = fix_[static_cast<std::size_t>(b)];
+        G(a, b) = (ja == jb ? 1.0 : 0.0) - K.col(ja).dot(K.col(jb));
+      }
+    }
+  } else {
+    G.setIdentity();
+  }
+  for (int c = 0; c < w; ++c) mu[c] = g[fix_[static_cast<std::size_t>(c)]];
+  auto F = Uw_.topLeftCorner(w, w);
+  if (!choleskyAboveShift(G, F, 1e-10 * std::max(1.0, G.trace()))) return -2;  // the general path's eigen G^+
+  forwardSubstitute(F, mu);
+  backwardSubstitute(F, mu);
+  const double tol = 1e-10 * (1.0 + g.norm());
+  int drop = -1;
+  double worst = -tol;
+  for (int c = 0; c < w; ++c) {
+    const int id = fix_[static_cast<std::size_t>(c)];
+    const double lo = xlo_[id], hi = xhi_[id];
+    if (lo == hi) continue;  // an equality: never released
+    const double signed_mu = c_[c] == hi ? mu[c] : -mu[c];
+    if (signed_mu < worst) worst = signed_mu, drop = c;
+  }
+  return drop;
+}
+
+bool VelocitySolver::boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& converged) {
+  // activeSetLevel by faces: the working set W (fix_, c_) only is fixed (the rows-only null space).
+  converged = false;
+  for (int it = 0; it < 3 * n_ + 3; ++it) {
+    std::fill(bx_fixed_.begin(), bx_fixed_.end(), std::uint8_t{0});
+    for (int c = 0; c < nfix_; ++c) {
+      const int j = fix_[static_cast<std::size_t>(c)];
+      bx_fixed_[static_cast<std::size_t>(j)] = 1;
+      bx_v_[j] = c_[c];
+    }
+    SolveReport trial;
+    trial.sigma_min = 1e300;
+    if (boxFace(L, m, L.bhat0, 0, false, trial) == kBoxBail) return false;
+    double alpha = kInf, block_c = 0.0;
+    int block = -1;
+    for (int i = 0; i < n_; ++i) {
+      if (saturated(i)) continue;
+      const double a = qp_x_[i], v = x_[i], lo = xlo_[i], hi = xhi_[i];
+      double c = 0.0;
+      if (v > hi + bounded::slack(hi)) c = hi;
+      else if (v < lo - bounded::slack(lo)) c = lo;
+      else continue;
+      const double step = std::clamp((c - a) / (v - a), 0.0, 1.0);
+      if (step < alpha) alpha = step, block = i, block_c = c;
+    }
+    if (block >= 0) {
+      qp_x_ += alpha * (x_ - qp_x_);
+      fix_[static_cast<std::size_t>(nfix_)] = block;
+      c_[nfix_] = block_c;
+      ++nfix_;
+      continue;
+    }
+    qp_x_ = x_;
+    const int drop = boxWrongSignMultiplier(m);
+    if (drop == -2) return false;
+    if (drop < 0) {
+      out = trial;
+      converged = true;
+      return true;
+    }
+    --nfix_;
+    fix_[static_cast<std::size_t>(drop)] = fix_[static_cast<std::size_t>(nfix_)];
+    c_[drop] = c_[nfix_];
+  }
+  return true;
+}
+
+bool VelocitySolver::boxActiveSet(Level& L, int m, SolveReport& rep, bool& kept) {
+  // tryActiveSet without inequality rows.
+  kept = false;
+  sns_x_ = x_;
+  sns_nfix_ = nfix_;
+  std::copy(fix_.begin(), fix_.begin() + nfix_, sns_fix_.begin());
+  sns_c_.head(nfix_) = c_.head(nfix_);
+  auto restoreSns = [&] {
+    x_ = sns_x_;
+    nfix_ = sns_nfix_;
+    std::copy(sns_fix_.begin(), sns_fix_.begin() + nfix_, fix_.begin());
+    c_.head(nfix_) = sns_c_.head(nfix_);
+  };
+  const double tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
+  double free_res = free_res2_ >= 0.0 ? std::sqrt(free_res2_) : kInf;
+  if (higher_saturated_ && level_scale_ > 0.0 && level_scale_ < 1.0 && !(free_res <= tol)) {
+    // The level without bounds in the rows-only null space.
+    std::fill(bx_fixed_.begin(), bx_fixed_.end(), std::uint8_t{0});
+    SolveReport scratch;
+    scratch.sigma_min = 1e300;
+    if (boxFace(L, m, L.bhat0, 0, false, scratch) == kBoxBail) return false;
+    free_res = bx_r_.head(m).norm();
+  }
+  bool start = false;
+  if (level_held_) {
+    qp_x_ = sns_x_;
+    start = true;
+  } else if (allBoundsHeld(x_prev_)) {
+    qp_x_ = x_prev_;
+    start = true;
+  }
+  if (start) {
+    std::fill(bx_fixed_.begin(), bx_fixed_.end(), std::uint8_t{0});
+    if (!boxUpperFactor() || !boxActiveBoundsAt(qp_x_)) return false;
+  }
+  SolveReport out;
+  bool converged = false;
+  if (start && !boxActiveSetLevel(L, m, out, converged)) return false;
+  if (converged) {
+    const double res = bx_r_.head(m).norm();
+    const bool full = res <= free_res + tol;
+    const bool sns_scaled = level_scale_ > 0.0 && level_scale_ < 1.0;
+    if (full || !level_held_ || (!sns_scaled && res < stand_res_ - tol)) {
+      ++rep.active_set_levels;
+      merge(out, L.priority, rep);
+      countSaturated(rep);
+      kept = true;
+      return true;
+    }
+  }
+  restoreSns();
+  return true;
+}
+
+bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
+                              SolveReport& rep_out) {
+  SolveReport rep = rep_out;
+  np_ = 0;
+  nseed_ = 0;
+  x_.setZero();
+  std::fill(bx_hold_.begin(), bx_hold_.end(), std::uint8_t{0});
+  bool first = true;
+  higher_saturated_ = false;
+  int p = 0;
+  // The levels whose unbounded solve holds the box are the general path's first SNS pass, fit:
+  // solved as it solves them (the unbounded solve bit for bit where no bound is reached). From
+  // the first level that leaves the box on, the box path.
+  if (levels_.size() > 1 || n_modified_) N_.setIdentity();
+  n_modified_ = levels_.size() > 1;
+  int dof = n_;
+  std::size_t k = 0;
+  for (; k < levels_.size(); ++k) {
+    Level& L = levels_[k];
+    const int m = packLevel(L, A, b, active);
+    L.packed = m;
+    if (m == 0) continue;
+    x_prev_ = x_;
+    SolveReport trial;
+    trial.sigma_min = 1e300;
+    const bool last = k + 1 == levels_.size();
+    want_beta_ = false;
+    const int rank = runLevel(L, m, dof, first, last, trial);
+    if (!withinBounds(x_)) {
+      x_ = x_prev_;
+      break;
+    }
+    merge(trial, L.priority, rep);
+    bx_S_.middleRows(p, m) = L.Ahat.topRows(m);
+    p += m;
+    first = false;
+    if (!last) dof -= rank;
+  }
+  for (; k < levels_.size(); ++k) {
+    Level& L = levels_[k];
+    const int m = packLevel(L, A, b, active);  // again for the level the loop above left at: the same
+    L.packed = m;
+    if (m == 0) continue;
+    L.bhat0.head(m) = L.bhat.head(m);
+    bx_S_.middleRows(p, m) = L.Ahat.topRows(m);
+    bx_p_ = p;
+    level_index_ = static_cast<int>(k);
+    SolveReport lr = rep;
+    if (!boxSnsLevel(L, m, first, lr)) return false;
+    // needsActiveSet
+    bool needs = !level_held_;
+    if (level_held_ && !(level_fit_ && nfix_ == 0 && !higher_saturated_)) {
+      stand_res_ = level_fit_ ? bx_r_.head(m).norm() : snsResidual(L, m);
+      const double tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
+      needs = higher_saturated_ ? stand_res_ > tol
+                                : !(free_res2_ >= 0.0 && stand_res_ <= std::sqrt(free_res2_) + tol);
+    }
+    bool kept = false;
+    if (opt_.active_set && needs && !boxActiveSet(L, m, rep, kept)) return false;
+    if (!kept) {
+      rep = lr;
+      for (int c = 0; c < nfix_; ++c) bx_hold_[static_cast<std::size_t>(fix_[static_cast<std::size_t>(c)])] = 1;
+    } else {
+      // The active set's working set is what the levels below keep (the rows-only null space).
+      std::fill(bx_hold_.begin(), bx_hold_.end(), std::uint8_t{0});
+      for (int c = 0; c < nfix_; ++c) bx_hold_[static_cast<std::size_t>(fix_[static_cast<std::size_t>(c)])] = 1;
+    }
+    higher_saturated_ = higher_saturated_ || nfix_ > 0;
+    first = false;
+    p += m;
+  }
+  rep.box_path = true;
+  rep_out = rep;
+  return true;
+}
+
+}  // namespace itasc
