@@ -139,8 +139,7 @@ VelocitySolver::VelocitySolver(const std::vector<int>& priority, const std::vect
   bx_P_.setZero(n_, n_);
   for (Eigen::VectorXd* v : {&bx_y_, &bx_yb_, &bx_r_, &bx_ev_, &bx_u_, &bx_u0_}) v->setZero(R);
   for (Eigen::VectorXd* v : {&bx_t_, &bx_w_, &bx_w2_}) v->setZero(std::max(R, n_));
-  bx_v_.setZero(n_);
-  bx_d_.setZero(n_);
+  for (Eigen::VectorXd* v : {&bx_v_, &bx_d_, &bx_seed_x_}) v->setZero(n_);
   bx_free_.assign(static_cast<std::size_t>(n_), 0);
   bx_fixed_.assign(static_cast<std::size_t>(n_), 0);
   bx_hold_.assign(static_cast<std::size_t>(n_), 0);

@@ -89,6 +89,31 @@ bool partialCholesky(Eigen::Ref<Eigen::MatrixXd> G, int p, int q, int& rank) {
   return true;
 }
 
+/// The eigenvalues of a symmetric m x m M (m <= 3), ascending, in closed form (accurate to
+/// rounding relative to the largest).
+template <typename Derived>
+void smallEigenvalues(const Eigen::MatrixBase<Derived>& M, int m, Eigen::Ref<Eigen::VectorXd> ev) {
+  if (m == 1) {
+    ev[0] = M(0, 0);
+  } else if (m == 2) {
+    const double h = 0.5 * (M(0, 0) + M(1, 1)), g = std::hypot(0.5 * (M(0, 0) - M(1, 1)), M(1, 0));
+    ev[1] = h + g;
+    ev[0] = ev[1] > 0.0 ? (M(0, 0) * M(1, 1) - M(1, 0) * M(1, 0)) / ev[1] : h - g;
+  } else {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(Eigen::Matrix3d(M), Eigen::EigenvaluesOnly);
+    ev = es.eigenvalues();
+  }
+}
+
+/// A null direction of a 3 x 3 symmetric S of rank 2 (to rounding): the largest cross product
+/// of two of its columns (not normalised; zero if S has rank below 2).
+inline Eigen::Vector3d nullDirection3(const Eigen::Matrix3d& S) {
+  const Eigen::Vector3d c01 = S.col(0).cross(S.col(1)), c02 = S.col(0).cross(S.col(2)), c12 = S.col(1).cross(S.col(2));
+  const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
+  return n01 >= n02 && n01 >= n12 ? c01 : (n02 >= n12 ? c02 : c12);
+}
+
 /// Y <- L^+ Y and y <- L^-T y for a factor with zero columns (partialCholesky): a dependent
 /// row's entry is 0 (the minimum-norm solution over the rows kept).
 template <typename DerivedL, typename DerivedY>
@@ -156,17 +181,7 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   auto ev = bx_ev_.head(d);
   const bool small = d <= 3;
   if (small) {
-    if (d == 1) {
-      ev[0] = M(0, 0);
-    } else if (d == 2) {
-      const double h = 0.5 * (M(0, 0) + M(1, 1)), g = std::hypot(0.5 * (M(0, 0) - M(1, 1)), M(1, 0));
-      ev[1] = h + g;
-      ev[0] = ev[1] > 0.0 ? (M(0, 0) * M(1, 1) - M(1, 0) * M(1, 0)) / ev[1] : 0.0;
-    } else {
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-      es.computeDirect(Eigen::Matrix3d(M), Eigen::EigenvaluesOnly);
-      ev = es.eigenvalues();
-    }
+    smallEigenvalues(M, d, ev);
   } else {
     auto Mc = bx_M_.topLeftCorner(d, d);
     Mc = M;
@@ -180,10 +195,7 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
   if (d == 3 && !normal && meaningful == 3 && !(ev[0] > 100.0 * zero2) && ev[1] > 100.0 * zero2) {
     const Eigen::Matrix3d M3 = M;
-    const Eigen::Vector3d c01 = M3.col(0).cross(M3.col(1)), c02 = M3.col(0).cross(M3.col(2)),
-                          c12 = M3.col(1).cross(M3.col(2));
-    const double n01 = c01.squaredNorm(), n02 = c02.squaredNorm(), n12 = c12.squaredNorm();
-    v0 = n01 >= n02 && n01 >= n12 ? c01 : (n02 >= n12 ? c02 : c12);
+    v0 = nullDirection3(M3);
     if (v0.squaredNorm() > 0.0) {
       v0.normalize();
       const double rq = v0.dot(M3 * v0);
@@ -374,13 +386,16 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
   return rank;
 }
 
-bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep) {
-  // attemptLevel without inequality rows (no seeds), by faces.
+bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, const SolveReport* seed,
+                                 int seed_rank) {
+  // attemptLevel without inequality rows (no seeds), by faces. `seed`: pass 0 is already solved
+  // (by the general path's level solve, solveBox): x(1) in bx_seed_x_, beta_, bx_r_.
   x_prev_ = x_;
   nfix_ = 0;
+  scale_maximal_ = false;
   int best_nfix = -1, rank0 = -1;
   double best_s = -1.0;
-  bool certificate = false;  // a rank stop where the general path asks scaleIsMaximal
+  bool unknown = false;  // a rank stop whose LP certificate the box path could not decide
   SolveReport best_trial, trial0;
   const Eigen::VectorXd& target = L.bhat0;
   for (int pass = 0; pass <= n_; ++pass) {
@@ -395,12 +410,23 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep) 
     }
     SolveReport trial;
     trial.sigma_min = 1e300;
-    const int rank = boxFace(L, m, target, rank0 < 0 ? 0 : rank0, true, trial);
+    int rank = 0;
+    if (pass == 0 && seed) {
+      trial = *seed;
+      rank = seed_rank;
+      x_ = bx_seed_x_;
+    } else {
+      rank = boxFace(L, m, target, rank0 < 0 ? 0 : rank0, true, trial);
+    }
     if (rank == kBoxBail) return false;
     if (rank0 < 0) rank0 = rank, trial0 = trial;
     if (pass == 0) free_res2_ = bx_r_.head(m).squaredNorm();  // the level without bounds
     if (rank < rank0) {  // this saturation costs the level rank: the best found stands
-      certificate = opt_.active_set && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m && rank + 1 == m;
+      if (opt_.active_set && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m && rank + 1 == m) {
+        const int cert = boxScaleIsMaximal(L, m);
+        scale_maximal_ = cert == 1;
+        unknown = cert < 0;
+      }
       break;
     }
     if (withinBounds(x_)) {  // fits: the level is served in full
@@ -482,8 +508,105 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep) 
   level_held_ = !opt_.active_set || allBoundsHeld(x_);
   merge(fin, L.priority, rep);
   countSaturated(rep);
-  // The general path's certificate may skip the active set here, and that can decide the result.
-  return !(certificate && !higher_saturated_ && !(s > 0.0 && s < 1.0));
+  // Where the certificate could not be decided here, the general path's may skip the active set.
+  return !(unknown && !higher_saturated_);
+}
+
+int VelocitySolver::boxScaleIsMaximal(Level& L, int m) {
+  // scaleIsMaximal (velocity_solver_active_set.cpp) at SNS's rank stop: W' = fix_ (the best
+  // pass's saturations and its critical bound), whose pass leaves the level one rank short. Its
+  // Schur complement A~ A~^T (boxFace left it in the trailing block of bx_G_) has the zero
+  // eigenvector nu0; h = N A^^T nu0 with N the projector onto null(U) with the held joints
+  // fixed (N = I - K0^T K0 on the joints not held), mu0 = -N(W', W')^-1 h_W', and the LP's
+  // multipliers lambda_i = -mu0_i sigma_i / (b^^T nu0) must be >= 0. 1: shown maximal, 0: not
+  // shown, -1: the general path's eigen pseudoinverse of N(W', W') would decide it (not here).
+  const int p = bx_p_, w = nfix_, q = p + m;
+  if (w == 0 || m > n_) return 0;
+  auto Sig = bx_M_.topLeftCorner(m, m);
+  const auto Gs = bx_G_.topLeftCorner(q, q).bottomRightCorner(m, m);
+  Sig = Gs.selfadjointView<Eigen::Lower>();
+  auto ev = bx_ev_.head(m);
+  auto V = bx_V_.topLeftCorner(m, m);
+  if (m <= 3) {
+    // Closed form: the eigenvalues, then the smallest one's direction (a null vector of M -
+    // ev0 I: the largest cross product of two columns for 3 x 3) and its Rayleigh quotient,
+    // accurate to rounding in M as Jacobi's eigenvalue is.
+    smallEigenvalues(Sig, m, ev);
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    if (m == 1) {
+      v[0] = 1.0;
+    } else if (m == 2) {
+      const double a = Sig(0, 0) - ev[0], c = Sig(1, 1) - ev[0], b = Sig(1, 0);
+      v.head<2>() = std::abs(a) >= std::abs(c) ? Eigen::Vector2d(-b, a) : Eigen::Vector2d(c, -b);
+    } else {
+      Eigen::Matrix3d S3 = Sig;
+      S3.diagonal().array() -= ev[0];
+      v = nullDirection3(S3);
+    }
+    if (!(v.squaredNorm() > 0.0)) return 0;
+    v.normalize();
+    V.col(0) = v.head(m);
+    double rq = 0.0;
+    for (int a = 0; a < m; ++a)
+      for (int b = 0; b < m; ++b) rq += v[a] * Sig(a, b) * v[b];
+    ev[0] = rq;
+  } else {
+    (void)symmetricEigen(Sig, ev, V);
+  }
+  const double zero2 = std::max(opt_.rank_tolerance * opt_.rank_tolerance,
+                                64.0 * std::numeric_limits<double>::epsilon() * std::max(ev[m - 1], 0.0));
+  if (!(ev[0] <= zero2) || (m > 1 && !(ev[1] > zero2))) return 0;
+  const auto nu0 = V.col(0);
+  const double bn = L.bhat0.head(m).dot(nu0);
+  if (!(std::abs(bn) > 1e-9 * L.bhat0.head(m).norm())) return 0;
+  // K0 = L^+ U on the joints not held (zero columns for the held ones).
+  for (int j = 0; j < n_; ++j) bx_fixed_[static_cast<std::size_t>(j)] = bx_hold_[static_cast<std::size_t>(j)];
+  if (!boxUpperFactor()) return -1;
+  auto K = bx_K_.topLeftCorner(p, n_);
+  for (int j = 0; j < n_; ++j) {
+    if (bx_hold_[static_cast<std::size_t>(j)]) K.col(j).setZero();
+    else K.col(j) = bx_S_.col(j).head(p);
+  }
+  forwardSkip(bx_LU_.topLeftCorner(p, p), K);
+  Eigen::VectorXd& h = bx_d_;
+  h.noalias() = bx_S_.middleRows(p, m).transpose().lazyProduct(nu0);
+  for (int j = 0; j < n_; ++j)
+    if (bx_hold_[static_cast<std::size_t>(j)]) h[j] = 0.0;
+  auto t = bx_yb_.head(p);
+  t.noalias() = K.lazyProduct(h);
+  h.noalias() -= K.transpose().lazyProduct(t);
+  auto G = Gw_.topLeftCorner(w, w);
+  auto mu = mu_.head(w);
+  for (int a = 0; a < w; ++a) {
+    const int ja = fix_[static_cast<std::size_t>(a)];
+    mu[a] = -h[ja];
+    for (int b = 0; b <= a; ++b) {
+      const int jb = fix_[static_cast<std::size_t>(b)];
+      G(a, b) = (ja == jb ? 1.0 : 0.0) - K.col(ja).dot(K.col(jb));
+    }
+  }
+  auto F = Uw_.topLeftCorner(w, w);
+  if (!choleskyAboveShift(G, F, 1e-10 * std::max(1.0, G.trace()))) return -1;
+  forwardSubstitute(F, mu);
+  backwardSubstitute(F, mu);
+  // The residual of h + N E_W'^T mu0: zero to rounding, else nu0 was no null direction.
+  auto g = bx_t_.head(n_);
+  g = h;
+  for (int c = 0; c < w; ++c) {
+    const int j = fix_[static_cast<std::size_t>(c)];
+    g[j] += mu[c];
+    t.noalias() = mu[c] * K.col(j);
+    g.noalias() -= K.transpose().lazyProduct(t);
+  }
+  if (!(g.norm() <= 1e-8 * (1.0 + h.norm()))) return 0;
+  const double scale = -1.0 / bn, tol = 1e-9 * std::abs(scale) * (1.0 + mu.cwiseAbs().maxCoeff());
+  for (int c = 0; c < w; ++c) {
+    const int id = fix_[static_cast<std::size_t>(c)];
+    if (xlo_[id] == xhi_[id]) continue;
+    const double lambda = scale * mu[c] * (c_[c] == xhi_[id] ? 1.0 : -1.0);
+    if (lambda < -tol) return 0;
+  }
+  return 1;
 }
 
 bool VelocitySolver::boxActiveBoundsAt(const Eigen::VectorXd& x) {
@@ -679,7 +802,9 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
   // the first level that leaves the box on, the box path.
   if (levels_.size() > 1 || n_modified_) N_.setIdentity();
   n_modified_ = levels_.size() > 1;
-  int dof = n_;
+  int dof = n_, seed_rank = 0;
+  bool seeded = false;
+  SolveReport seed;
   std::size_t k = 0;
   for (; k < levels_.size(); ++k) {
     Level& L = levels_[k];
@@ -690,9 +815,17 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
     SolveReport trial;
     trial.sigma_min = 1e300;
     const bool last = k + 1 == levels_.size();
-    want_beta_ = false;
+    want_beta_ = true;
     const int rank = runLevel(L, m, dof, first, last, trial);
+    want_beta_ = false;
     if (!withinBounds(x_)) {
+      // The box path's first pass of this level: this solve (x(1), its beta and residual).
+      bx_seed_x_ = x_;
+      beta_ = levelBeta(L, m);
+      bx_r_.head(m) = L.r.head(m);
+      seed = trial;
+      seed_rank = rank;
+      seeded = true;
       x_ = x_prev_;
       break;
     }
@@ -712,14 +845,15 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
     bx_p_ = p;
     level_index_ = static_cast<int>(k);
     SolveReport lr = rep;
-    if (!boxSnsLevel(L, m, first, lr)) return false;
+    if (!boxSnsLevel(L, m, first, lr, seeded ? &seed : nullptr, seed_rank)) return false;
+    seeded = false;
     // needsActiveSet
     bool needs = !level_held_;
     if (level_held_ && !(level_fit_ && nfix_ == 0 && !higher_saturated_)) {
       stand_res_ = level_fit_ ? bx_r_.head(m).norm() : snsResidual(L, m);
       const double tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
       needs = higher_saturated_ ? stand_res_ > tol
-                                : !(free_res2_ >= 0.0 && stand_res_ <= std::sqrt(free_res2_) + tol);
+                                : !(free_res2_ >= 0.0 && stand_res_ <= std::sqrt(free_res2_) + tol) && !scale_maximal_;
     }
     bool kept = false;
     if (opt_.active_set && needs && !boxActiveSet(L, m, rep, kept)) return false;

@@ -306,7 +306,9 @@ class VelocitySolver {
   /// (a damped or rank-deficient solve, a rank decision near rounding): the general path then
   /// solves the problem from the start. On success x_ and rep hold the result.
   bool solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active, SolveReport& rep);
-  bool boxSnsLevel(Level& L, int m, bool first, SolveReport& rep);
+  bool boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, const SolveReport* seed, int seed_rank);
+  /// scaleIsMaximal at SNS's rank stop, by the box path's factors: 1 shown, 0 not, -1 undecided.
+  int boxScaleIsMaximal(Level& L, int m);
   bool boxActiveSet(Level& L, int m, SolveReport& rep, bool& kept);
   bool boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& converged);
   /// One face: x_ = x_prev_ + the minimum-norm step that holds the rows of the levels above
@@ -327,7 +329,7 @@ class VelocitySolver {
   int boxWrongSignMultiplier(int m);
   static constexpr int kBoxBail = -1000;
   Eigen::MatrixXd bx_S_, bx_SF_, bx_G_, bx_LU_, bx_LA_, bx_P_, bx_At_, bx_V_, bx_E_, bx_M_, bx_K_;
-  Eigen::VectorXd bx_v_, bx_y_, bx_yb_, bx_r_, bx_ev_, bx_t_, bx_u_, bx_u0_, bx_d_, bx_w_, bx_w2_;
+  Eigen::VectorXd bx_v_, bx_y_, bx_yb_, bx_r_, bx_ev_, bx_t_, bx_u_, bx_u0_, bx_d_, bx_w_, bx_w2_, bx_seed_x_;
   std::vector<int> bx_free_;
   std::vector<std::uint8_t> bx_fixed_, bx_hold_;
   int bx_p_ = 0;  // rows of the levels above the current one in bx_S_
