@@ -3,7 +3,9 @@
 // velocity component (priority 2), under 14 joint bounds (lower and upper per joint); /0 the
 // bounds are never reached, /1 they are reached in most problems (a +-0.4 rad/s box against
 // 0.5 m/s targets). BM_itasc_SolveUnbounded: the same problems by the unbounded solve.
-// The _SnsAlone variants: the same problems with SolverOptions::active_set off (SNS alone).
+// The _SnsAlone variants: the same problems with SolverOptions::active_set off (SNS alone);
+// _General: with SolverOptions::box_path off (the general path, which the box path equals to
+// rounding: tests/unit/test_solver_box.cpp).
 // BM_itasc_SolveBoundedInequalities/{0,1}: the same, plus two output inequalities at priority 1
 // (the flange's angular velocity about x and y, rows 4 and 5: |omega_x|, |omega_y| <= 0.1 rad/s
 // for /1, 1e3 for /0, never reached), beside the same joint box.
@@ -98,6 +100,13 @@ void solveBounded(benchmark::State& state, const SolverOptions& o, const char* n
 }
 void BM_itasc_SolveBounded(benchmark::State& state) { solveBounded(state, SolverOptions{}, "BM_itasc_SolveBounded"); }
 BENCHMARK(BM_itasc_SolveBounded)->Arg(0)->Arg(1);
+// The same by the general path (SolverOptions::box_path off: n x n null-space projectors).
+void BM_itasc_SolveBounded_General(benchmark::State& state) {
+  SolverOptions o;
+  o.box_path = false;
+  solveBounded(state, o, "BM_itasc_SolveBounded_General");
+}
+BENCHMARK(BM_itasc_SolveBounded_General)->Arg(0)->Arg(1);
 // The same by SNS alone (SolverOptions::active_set off).
 void BM_itasc_SolveBounded_SnsAlone(benchmark::State& state) {
   solveBounded(state, snsAlone(), "BM_itasc_SolveBounded_SnsAlone");

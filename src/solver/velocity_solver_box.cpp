@@ -322,8 +322,13 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
     auto Sig = G.bottomRightCorner(m, m);
     auto F = bx_E_.topLeftCorner(m, m);
     const double t2 = std::max({eps * eps, tol2, 64.0 * std::numeric_limits<double>::epsilon() * Sig.trace()});
-    exact = choleskyAboveShift(Sig, F, t2);
-    if (exact) Sig.triangularView<Eigen::Lower>() = F.triangularView<Eigen::Lower>();
+    if (m == 1) {
+      exact = Sig(0, 0) > t2 && std::isfinite(Sig(0, 0));
+      if (exact) Sig(0, 0) = std::sqrt(Sig(0, 0));
+    } else {
+      exact = choleskyAboveShift(Sig, F, t2);
+      if (exact) Sig.triangularView<Eigen::Lower>() = F.triangularView<Eigen::Lower>();
+    }
   }
   if (exact) {
     forwardSkip(G, rhs);
@@ -446,7 +451,7 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
     double s_lo = 0.0, s_hi = 1.0, crit_s = kInf, crit_c = 0.0;
     int crit = -1;
     for (int i = 0; i < n_; ++i) {
-      if (saturated(i)) continue;
+      if (bx_fixed_[static_cast<std::size_t>(i)] && !bx_hold_[static_cast<std::size_t>(i)]) continue;  // in W
       const double a = x_[i], beta = x1_[i] - a, lo = xlo_[i], hi = xhi_[i];
       const bool below_hi = a <= hi + bounded::slack(hi), above_lo = a >= lo - bounded::slack(lo);
       double up = kInf, dn = -kInf, cross = 0.0;
@@ -702,7 +707,7 @@ bool VelocitySolver::boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& 
     double alpha = kInf, block_c = 0.0;
     int block = -1;
     for (int i = 0; i < n_; ++i) {
-      if (saturated(i)) continue;
+      if (bx_fixed_[static_cast<std::size_t>(i)]) continue;  // in W
       const double a = qp_x_[i], v = x_[i], lo = xlo_[i], hi = xhi_[i];
       double c = 0.0;
       if (v > hi + bounded::slack(hi)) c = hi;
