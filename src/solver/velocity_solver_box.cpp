@@ -835,10 +835,16 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
       break;
     }
     merge(trial, L.priority, rep);
-    bx_S_.middleRows(p, m) = L.Ahat.topRows(m);
-    p += m;
     first = false;
     if (!last) dof -= rank;
+  }
+  // The rows of the levels solved so far: the rows above for the box path (none needed where
+  // every level fitted).
+  for (std::size_t j = 0; k < levels_.size() && j < k; ++j) {
+    const Level& H = levels_[j];
+    if (H.packed == 0) continue;
+    bx_S_.middleRows(p, H.packed) = H.Ahat.topRows(H.packed);
+    p += H.packed;
   }
   for (; k < levels_.size(); ++k) {
     Level& L = levels_[k];
