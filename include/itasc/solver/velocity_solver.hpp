@@ -101,6 +101,14 @@
 // beats stands (SNS keeps the level's direction). An LP certificate at SNS's rank stop shows
 // where its scale is the largest, and the active set is not tried there. docs/design.md 11e
 // has the measured gap to the optimum with and without it.
+//
+// The box path (velocity_solver_box.cpp; SolverOptions::box_path, on by default): where no
+// inequality row counts, the same algorithm in reduced coordinates, a saturated joint a
+// removed column: each pass and iterate one Cholesky factor of the levels' stacked rows on the
+// free joints instead of n x n projector updates. The same qdot and report as the general path
+// to rounding (tests/unit/test_solver_box.cpp); it declines, and the general path solves the
+// problem, where a rank decision lies near rounding (docs/design.md 11f). After a box-path
+// solve, nullSpaceProjector() is not updated.
 
 #include <cstdint>
 #include <vector>
