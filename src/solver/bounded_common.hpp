@@ -1,7 +1,8 @@
 #pragma once
-// Shared by the bounded solve's two files (velocity_solver_bounds.cpp, SNS, and
-// velocity_solver_active_set.cpp): the rounding allowance of a bound check, the merge of a
-// level's report into the solve's, and a bound's row in a null space.
+// Shared by the bounded solve's files (velocity_solver_bounds.cpp, SNS,
+// velocity_solver_active_set.cpp and velocity_solver_box.cpp): the rounding allowance of a
+// bound check, the merge of a level's report into the solve's, a bound's task-scale interval
+// and blocking step, and a bound's row in a null space.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -24,6 +25,43 @@ inline void merge(const SolveReport& level, int priority, SolveReport& rep) {
     rep.level_not_achieved = true;
     if (rep.worst_level == 0) rep.worst_level = priority;
   }
+}
+
+/// The task scales s in [dn, up] that keep a bound's value a + s beta within [lo, hi] (SNS's
+/// per-bound interval), and the bound it crosses as s grows (cross). A value on its bound to
+/// rounding (one a level above saturated) reads as on it, not beyond: below_hi, above_lo.
+struct ScaleInterval {
+  double up = kInf, dn = -kInf, cross = 0.0;
+  bool below_hi = true, above_lo = true;
+};
+inline ScaleInterval scaleInterval(double a, double beta, double lo, double hi) {
+  ScaleInterval v;
+  v.below_hi = a <= hi + slack(hi);
+  v.above_lo = a >= lo - slack(lo);
+  if (std::abs(beta) <= 1e-12 * std::max(1.0, std::abs(a))) {
+    if (!v.below_hi) v.up = -kInf, v.cross = hi;
+    else if (!v.above_lo) v.up = -kInf, v.cross = lo;
+  } else if (beta > 0) {
+    v.up = (hi - a) / beta, v.dn = (lo - a) / beta, v.cross = hi;
+    if (v.below_hi) v.up = std::max(v.up, 0.0);
+    if (v.above_lo) v.dn = std::min(v.dn, 0.0);
+  } else {
+    v.up = (lo - a) / beta, v.dn = (hi - a) / beta, v.cross = lo;
+    if (v.above_lo) v.up = std::max(v.up, 0.0);
+    if (v.below_hi) v.dn = std::min(v.dn, 0.0);
+  }
+  return v;
+}
+
+/// The active set's step from a feasible a towards v: where v is beyond a bound (to rounding),
+/// the fraction of the step that reaches it (into step) and the bound (into c); false where v
+/// holds the bound.
+inline bool blockingStep(double a, double v, double lo, double hi, double& step, double& c) {
+  if (v > hi + slack(hi)) c = hi;
+  else if (v < lo - slack(lo)) c = lo;
+  else return false;
+  step = std::clamp((c - a) / (v - a), 0.0, 1.0);
+  return true;
 }
 
 /// out = N c_id^T, a bound's row carried into the null space N (n x n): N's column id for a

@@ -280,12 +280,9 @@ bool VelocitySolver::activeSetLevel(Level& L, int m, int dof, bool first, bool l
     int block = -1;
     for (int i = 0; i < nb; ++i) {
       if (!boundCounts(i) || saturated(i)) continue;
-      const double a = boundValue(i, qp_x_), v = boundValue(i, x_), lo = boundLower(i), hi = boundUpper(i);
-      double c = 0.0;
-      if (v > hi + slack(hi)) c = hi;
-      else if (v < lo - slack(lo)) c = lo;
-      else continue;
-      const double step = std::clamp((c - a) / (v - a), 0.0, 1.0);
+      double step = 0.0, c = 0.0;
+      if (!bounded::blockingStep(boundValue(i, qp_x_), boundValue(i, x_), boundLower(i), boundUpper(i), step, c))
+        continue;
       if (step < alpha) alpha = step, block = i, block_c = c;
     }
     if (block >= 0) {

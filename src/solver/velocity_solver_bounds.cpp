@@ -258,27 +258,15 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
       // Exact bounds; a joint on its bound to rounding (one the levels above saturated) reads
       // as on it, not beyond.
       const double a = boundValue(i, x_), beta = boundValue(i, x1_) - a, lo = boundLower(i), hi = boundUpper(i);
-      const bool below_hi = a <= hi + slack(hi), above_lo = a >= lo - slack(lo);
-      double up = kInf, dn = -kInf, cross = 0.0;  // feasible s: [dn, up]
-      if (std::abs(beta) <= 1e-12 * std::max(1.0, std::abs(a))) {
-        if (!below_hi) up = -kInf, cross = hi;
-        else if (!above_lo) up = -kInf, cross = lo;
-      } else if (beta > 0) {
-        up = (hi - a) / beta, dn = (lo - a) / beta, cross = hi;
-        if (below_hi) up = std::max(up, 0.0);
-        if (above_lo) dn = std::min(dn, 0.0);
-      } else {
-        up = (lo - a) / beta, dn = (hi - a) / beta, cross = lo;
-        if (above_lo) up = std::max(up, 0.0);
-        if (below_hi) dn = std::min(dn, 0.0);
-      }
-      s_hi = std::min(s_hi, up);
-      s_lo = std::max(s_lo, dn);
+      bounded::ScaleInterval v = bounded::scaleInterval(a, beta, lo, hi);  // feasible s: [dn, up]
+      s_hi = std::min(s_hi, v.up);
+      s_lo = std::max(s_lo, v.dn);
       // An inequality row violated at s = 0 that no s in [0, 1] brings back: the most critical,
       // saturated at the bound it violates.
-      double key = up;
-      if (i >= n_ && (!below_hi || !above_lo) && (dn > 1.0 || up < 0.0)) key = -kInf, cross = below_hi ? lo : hi;
-      if (key < 1.0 && key < crit_s) crit_s = key, crit = i, crit_c = cross;
+      double key = v.up;
+      if (i >= n_ && (!v.below_hi || !v.above_lo) && (v.dn > 1.0 || v.up < 0.0))
+        key = -kInf, v.cross = v.below_hi ? lo : hi;
+      if (key < 1.0 && key < crit_s) crit_s = key, crit = i, crit_c = v.cross;
     }
     if (s_lo <= s_hi && s_hi > best_s) {
       // The best pass so far: its saturated set, its a and beta, and the projector its level

@@ -16,8 +16,10 @@
 // Gram matrix: its trailing block after the p rows above is the Schur complement
 // A^_F P_F A^_F^T = A~ A~^T of the general path, and its shifted Cholesky (A~ A~^T - t^2 I
 // positive definite) is the same undamped, full-rank test as the general fast path's. Else the
-// level's least squares in null(U_F) by the eigen-decomposition of that Schur complement, with
-// the general eigen path's rank and damping rules (a damped solve: declined).
+// level's damped least squares in null(U_F) with the general eigen path's rank and damping
+// rules (boxDampedSolve). A row above that depends on the others on F (a level above left rank
+// short) gets a zero column in the factor, as the general projector keeps its rank directions
+// only; it must then be held by the others (a saturation the null space can carry).
 //
 // Around the faces the algorithm is the general path's, step for step and with the same tests
 // and tolerances (attemptLevel, needsActiveSet, tryActiveSet, activeSetLevel, activeBoundsAt,
@@ -25,12 +27,15 @@
 //   * the joints a level above saturated are held (bx_hold_) in the SNS passes below; in the
 //     active set they are bounds like the others (the rows-only null space);
 //   * a bound's multiplier: mu = N(W, W)^-1 (N A^^T r)_W, N = I - K^T K from the rows above;
-//   * an active bound's independence: N_W(i, i) = 1 - u_i^T (U_F U_F^T)^-1 u_i.
-// The path declines (false: the general path solves the problem from the start) where a solve
-// would be damped, where U_F is near rank deficient (a pivot^2 of U_F U_F^T below 1e-8 of its
-// diagonal: a level above rank deficient, or a saturation the null space barely carries), and
-// at a rank stop where the general path's LP certificate (scaleIsMaximal) could change which
-// result stands. Nothing allocates; every loop is bounded as in the general path.
+//   * an active bound's independence: N_W(i, i) = 1 - u_i^T (U_F U_F^T)^-1 u_i;
+//   * the LP certificate at SNS's rank stop from the Schur complement's null direction.
+// Where a level's unbounded solve holds the box, it is the general path's level solve (bit for
+// bit the unbounded solve where no bound is reached); the first level that leaves the box
+// starts from it. The path declines (false: the general path solves the problem from the
+// start) where a row above is neither clearly dependent nor clearly independent on F (kPivot,
+// kDependent), where a dependent row is not held, where N(W, W) is not positive definite above
+// rounding (the general path's eigen pseudoinverse), and where the certificate needs that.
+// Nothing allocates; every loop is bounded as in the general path.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -49,18 +54,21 @@ using bounded::merge;
 
 namespace {
 
-// A pivot^2 of the rows above's Gram matrix relative to its diagonal: at most kDependent, the
-// row is a combination of those before it on F (a level above left rank deficient, as the
-// general path's projector leaves it: its rank directions only); at least kPivot, independent;
-// in between, declined.
-constexpr double kPivot = 1e-8, kDependent = 1e-12;
+// A pivot^2 of the rows above's Gram matrix: at most kDependent of its own diagonal (about the
+// general path's cut, 64 eps ev_max), the row is a combination of those before it on F (a
+// level above left rank short, whose direction the general path's projector leaves out); above
+// kPivot of the largest diagonal, independent (an eigenvalue far above that cut); in between,
+// declined, so that the two paths' rank decisions cannot differ.
+constexpr double kPivot = 1e-8, kDependent = 1e-14;
 
 /// The q x q G (lower triangle) factored over its first p columns in place, G = L L^T there,
-/// each pivot checked against its diagonal: a dependent row gets a zero column in L (and is
+/// each pivot checked (kDependent, kPivot): a dependent row gets a zero column in L (and is
 /// implied by the others). The trailing (q - p) block is left as the Schur complement
 /// G_kk - L_kU L_kU^T. False for a pivot between the two thresholds; `rank` the rows kept.
 bool partialCholesky(Eigen::Ref<Eigen::MatrixXd> G, int p, int q, int& rank) {
   rank = 0;
+  double max_diag = 0.0;
+  for (int j = 0; j < p; ++j) max_diag = std::max(max_diag, G(j, j));
   for (int j = 0; j < p; ++j) {
     const double diag = G(j, j);
     double d = diag;
@@ -70,7 +78,7 @@ bool partialCholesky(Eigen::Ref<Eigen::MatrixXd> G, int p, int q, int& rank) {
       for (int i = j; i < q; ++i) G(i, j) = 0.0;
       continue;
     }
-    if (!(d > kPivot * diag)) return false;
+    if (!(d > kPivot * max_diag)) return false;
     ++rank;
     d = std::sqrt(d);
     G(j, j) = d;
@@ -114,36 +122,6 @@ inline Eigen::Vector3d nullDirection3(const Eigen::Matrix3d& S) {
   return n01 >= n02 && n01 >= n12 ? c01 : (n02 >= n12 ? c02 : c12);
 }
 
-/// Y <- L^+ Y and y <- L^-T y for a factor with zero columns (partialCholesky): a dependent
-/// row's entry is 0 (the minimum-norm solution over the rows kept).
-template <typename DerivedL, typename DerivedY>
-void forwardSkip(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& Y) {
-  const Eigen::Index m = L.rows();
-  for (Eigen::Index c = 0; c < Y.cols(); ++c)
-    for (Eigen::Index i = 0; i < m; ++i) {
-      if (L(i, i) == 0.0) {
-        Y(i, c) = 0.0;
-        continue;
-      }
-      double s = Y(i, c);
-      for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * Y(k, c);
-      Y(i, c) = s / L(i, i);
-    }
-}
-template <typename DerivedL, typename DerivedY>
-void backwardSkip(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& y) {
-  const Eigen::Index m = L.rows();
-  for (Eigen::Index i = m - 1; i >= 0; --i) {
-    if (L(i, i) == 0.0) {
-      y[i] = 0.0;
-      continue;
-    }
-    double s = y[i];
-    for (Eigen::Index k = i + 1; k < m; ++k) s -= L(k, i) * y[k];
-    y[i] = s / L(i, i);
-  }
-}
-
 }  // namespace
 
 bool VelocitySolver::boxUpperFactor() {
@@ -167,10 +145,11 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   // in bx_r_: dF (bx_t_) += the damped pseudoinverse's step, beta_ on the free joints. Rows
   // form M = A~ A~^T (m x m), or, without rows above and fewer free joints than rows, the normal
   // form M = A~^T A~ (f x f): the same non-zero eigenvalues s_i^2, the smaller matrix. Where
-  // M is at most 3 x 3 and every meaningful eigenvalue is clear of the rank threshold (100 x
-  // zero2), no direction is dropped and the step is (M + lambda^2 I)^-1 by Cholesky, lambda
-  // from sigma_min of the closed-form eigenvalues; else by the Jacobi eigen-decomposition, as
-  // the general path. Returns the level's rank.
+  // M is at most 3 x 3, its closed-form eigenvalues are accurate (below) and every meaningful
+  // one is clear of the rank threshold (100 x zero2), or one is clearly below it (dropped, a
+  // 3 x 3 rows form), the step is (M + lambda^2 I)^-1 by Cholesky over the kept directions,
+  // lambda from those eigenvalues; else by the Jacobi eigen-decomposition, as the general
+  // path. Returns the level's rank.
   const double eps = opt_.damping_threshold, tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
   const int d = normal ? f : m;
   auto M = bx_E_.topLeftCorner(d, d);
@@ -179,21 +158,27 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   else
     M.noalias() = At.lazyProduct(At.transpose());
   auto ev = bx_ev_.head(d);
-  const bool small = d <= 3;
-  if (small) {
-    smallEigenvalues(M, d, ev);
-  } else {
+  auto jacobi = [&] {
     auto Mc = bx_M_.topLeftCorner(d, d);
     Mc = M;
     (void)symmetricEigen(Mc, ev, bx_V_.topLeftCorner(d, d));
+  };
+  // The closed-form eigenvalues where they are as accurate as Jacobi's (to rounding in M): 1 x
+  // 1 and 2 x 2 always; 3 x 3 where no two are within 1e-3 ev_max (the cubic's roots lose
+  // accuracy where two are close: 1e-9 ev_max was seen).
+  bool closed = false;
+  if (d <= 3) {
+    smallEigenvalues(M, d, ev);
+    closed = d < 3 || (ev[1] - ev[0] > 1e-3 * ev[2] && ev[2] - ev[1] > 1e-3 * ev[2]);
   }
-  const double zero2 = std::max(tol2, 64.0 * std::numeric_limits<double>::epsilon() * std::max(ev[d - 1], 0.0));
+  if (!closed) jacobi();
+  double zero2 = std::max(tol2, 64.0 * std::numeric_limits<double>::epsilon() * std::max(ev[d - 1], 0.0));
   // A 3 x 3 rows form with one eigenvalue at rounding (a level rank short on F): its direction
   // v0, the normalised largest cross product of two columns of M, and its Rayleigh quotient
   // (accurate to rounding in M, as Jacobi's eigenvalue): dropped where that is clearly below zero2.
   bool dropped = false;
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
-  if (d == 3 && !normal && meaningful == 3 && !(ev[0] > 100.0 * zero2) && ev[1] > 100.0 * zero2) {
+  if (closed && d == 3 && !normal && meaningful == 3 && !(ev[0] > 100.0 * zero2) && ev[1] > 100.0 * zero2) {
     const Eigen::Matrix3d M3 = M;
     v0 = nullDirection3(M3);
     if (v0.squaredNorm() > 0.0) {
@@ -202,17 +187,23 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
       if (rq <= 0.01 * zero2) dropped = true, ev[0] = rq;
     }
   }
-  const double sigma_min = std::sqrt(std::max(ev[d - meaningful], 0.0));
-  double lambda2 = 0.0;
-  if (sigma_min < eps) {
-    const double ratio = sigma_min / eps;
-    lambda2 = opt_.max_damping * opt_.max_damping * (1.0 - ratio * ratio);
+  double sigma_min = 0.0, lambda2 = 0.0;
+  auto damping = [&] {  // solveByEigen's: sigma_min among the meaningful, lambda^2 from it
+    sigma_min = std::sqrt(std::max(ev[d - meaningful], 0.0));
+    lambda2 = 0.0;
+    if (sigma_min < eps) {
+      const double ratio = sigma_min / eps;
+      lambda2 = opt_.max_damping * opt_.max_damping * (1.0 - ratio * ratio);
+    }
+  };
+  auto report = [&] {
     if (lambda2 > 0) rep.damped = true;
-  }
-  rep.sigma_min = std::min(rep.sigma_min, sigma_min);
+    rep.sigma_min = std::min(rep.sigma_min, sigma_min);
+  };
+  damping();
   auto dF = bx_t_.head(f);
   auto res = bx_r_.head(m);
-  if (small && meaningful == d && (ev[0] > 100.0 * zero2 || dropped)) {
+  if (closed && meaningful == d && (ev[0] > 100.0 * zero2 || dropped)) {
     // (M + lambda^2 I)^-1 over the directions kept: a dropped v0 is lifted to ev_max (any
     // positive value would do) and projected out of the right-hand side.
     auto F = bx_V_.topLeftCorner(d, d);
@@ -242,14 +233,16 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
       }
       step(res);
       dF += c.head(f);
+      report();
       return meaningful - (dropped ? 1 : 0);
     }
   }
-  if (small) {  // the Jacobi decomposition after all
-    auto Mc = bx_M_.topLeftCorner(d, d);
-    Mc = M;
-    (void)symmetricEigen(Mc, ev, bx_V_.topLeftCorner(d, d));
+  if (closed) {  // the Jacobi decomposition after all, and the damping from its eigenvalues
+    jacobi();
+    zero2 = std::max(tol2, 64.0 * std::numeric_limits<double>::epsilon() * std::max(ev[d - 1], 0.0));
+    damping();
   }
+  report();
   const auto V = bx_V_.topLeftCorner(d, d);
   auto coef = bx_yb_.head(d);
   auto weigh = [&] {
@@ -283,6 +276,18 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   apply(res, step);
   dF += step;
   return rank;
+}
+
+void VelocitySolver::boxFix(bool with_hold) {
+  for (int j = 0; j < n_; ++j) {
+    bx_fixed_[static_cast<std::size_t>(j)] = with_hold ? bx_hold_[static_cast<std::size_t>(j)] : 0;
+    bx_v_[j] = x_prev_[j];
+  }
+  for (int c = 0; c < nfix_; ++c) {
+    const int j = fix_[static_cast<std::size_t>(c)];
+    bx_fixed_[static_cast<std::size_t>(j)] = 1;
+    bx_v_[j] = c_[c];
+  }
 }
 
 int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int stop_rank, bool want_beta,
@@ -331,15 +336,15 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
     }
   }
   if (exact) {
-    forwardSkip(G, rhs);
-    backwardSkip(G, rhs);
+    forwardSubstitute(G, rhs);
+    backwardSubstitute(G, rhs);
     dF.noalias() = SF.transpose().lazyProduct(rhs);
     if (want_beta) {
       auto yb = bx_yb_.head(q);
       yb.head(p).setZero();
       yb.tail(m) = target.head(m);
-      forwardSkip(G, yb);
-      backwardSkip(G, yb);
+      forwardSubstitute(G, yb);
+      backwardSubstitute(G, yb);
       for (int c = 0; c < f; ++c) beta_[bx_free_[static_cast<std::size_t>(c)]] = SF.col(c).dot(yb);
     }
     rank = m;
@@ -352,10 +357,10 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
     const auto LU = G.topLeftCorner(p, p);
     auto K = bx_At_.topLeftCorner(p, f);
     K = SF.topRows(p);
-    forwardSkip(LU, K);
+    forwardSubstitute(LU, K);
     auto z = bx_u_.head(p);
     z = rhs.head(p);
-    forwardSkip(LU, z);
+    forwardSubstitute(LU, z);
     dF.noalias() = K.transpose().lazyProduct(z);
     const int meaningful = std::min(m, freedom);  // the others are structural zeros
     if (meaningful > 0) {
@@ -404,15 +409,7 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
   SolveReport best_trial, trial0;
   const Eigen::VectorXd& target = L.bhat0;
   for (int pass = 0; pass <= n_; ++pass) {
-    for (int j = 0; j < n_; ++j) {
-      bx_fixed_[static_cast<std::size_t>(j)] = bx_hold_[static_cast<std::size_t>(j)];
-      bx_v_[j] = x_prev_[j];
-    }
-    for (int c = 0; c < nfix_; ++c) {
-      const int j = fix_[static_cast<std::size_t>(c)];
-      bx_fixed_[static_cast<std::size_t>(j)] = 1;
-      bx_v_[j] = c_[c];
-    }
+    boxFix(true);
     SolveReport trial;
     trial.sigma_min = 1e300;
     int rank = 0;
@@ -452,24 +449,10 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
     int crit = -1;
     for (int i = 0; i < n_; ++i) {
       if (bx_fixed_[static_cast<std::size_t>(i)] && !bx_hold_[static_cast<std::size_t>(i)]) continue;  // in W
-      const double a = x_[i], beta = x1_[i] - a, lo = xlo_[i], hi = xhi_[i];
-      const bool below_hi = a <= hi + bounded::slack(hi), above_lo = a >= lo - bounded::slack(lo);
-      double up = kInf, dn = -kInf, cross = 0.0;
-      if (std::abs(beta) <= 1e-12 * std::max(1.0, std::abs(a))) {
-        if (!below_hi) up = -kInf, cross = hi;
-        else if (!above_lo) up = -kInf, cross = lo;
-      } else if (beta > 0) {
-        up = (hi - a) / beta, dn = (lo - a) / beta, cross = hi;
-        if (below_hi) up = std::max(up, 0.0);
-        if (above_lo) dn = std::min(dn, 0.0);
-      } else {
-        up = (lo - a) / beta, dn = (hi - a) / beta, cross = lo;
-        if (above_lo) up = std::max(up, 0.0);
-        if (below_hi) dn = std::min(dn, 0.0);
-      }
-      s_hi = std::min(s_hi, up);
-      s_lo = std::max(s_lo, dn);
-      if (up < 1.0 && up < crit_s) crit_s = up, crit = i, crit_c = cross;
+      const bounded::ScaleInterval v = bounded::scaleInterval(x_[i], x1_[i] - x_[i], xlo_[i], xhi_[i]);
+      s_hi = std::min(s_hi, v.up);
+      s_lo = std::max(s_lo, v.dn);
+      if (v.up < 1.0 && v.up < crit_s) crit_s = v.up, crit = i, crit_c = v.cross;
     }
     if (s_lo <= s_hi && s_hi > best_s) {
       best_s = s_hi;
@@ -572,7 +555,7 @@ int VelocitySolver::boxScaleIsMaximal(Level& L, int m) {
     if (bx_hold_[static_cast<std::size_t>(j)]) K.col(j).setZero();
     else K.col(j) = bx_S_.col(j).head(p);
   }
-  forwardSkip(bx_LU_.topLeftCorner(p, p), K);
+  forwardSubstitute(bx_LU_.topLeftCorner(p, p), K);
   Eigen::VectorXd& h = bx_d_;
   h.noalias() = bx_S_.middleRows(p, m).transpose().lazyProduct(nu0);
   for (int j = 0; j < n_; ++j)
@@ -624,7 +607,7 @@ bool VelocitySolver::boxActiveBoundsAt(const Eigen::VectorXd& x) {
     bx_LA_.topLeftCorner(p, p) = bx_LU_.topLeftCorner(p, p);  // U U^T, every joint free
     auto K = bx_K_.topLeftCorner(p, n_);  // K = L^+ U: N = I - K^T K
     K = bx_S_.topRows(p);
-    forwardSkip(bx_LA_.topLeftCorner(p, p), K);
+    forwardSubstitute(bx_LA_.topLeftCorner(p, p), K);
   }
   auto u = bx_u_.head(p);
   for (int i = 0; i < n_; ++i) {
@@ -636,7 +619,7 @@ bool VelocitySolver::boxActiveBoundsAt(const Eigen::VectorXd& x) {
     if (p > 0) {
       const double gii = 1.0 - bx_K_.col(i).head(p).squaredNorm();
       u = bx_S_.col(i).head(p);
-      forwardSkip(bx_LU_.topLeftCorner(p, p), u);
+      forwardSubstitute(bx_LU_.topLeftCorner(p, p), u);
       if (!(1.0 - u.squaredNorm() > 1e-10 * std::max(1.0, gii))) continue;  // dependent on those kept
     }
     fix_[static_cast<std::size_t>(nfix_)] = i;
@@ -695,12 +678,7 @@ bool VelocitySolver::boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& 
   // activeSetLevel by faces: the working set W (fix_, c_) only is fixed (the rows-only null space).
   converged = false;
   for (int it = 0; it < 3 * n_ + 3; ++it) {
-    std::fill(bx_fixed_.begin(), bx_fixed_.end(), std::uint8_t{0});
-    for (int c = 0; c < nfix_; ++c) {
-      const int j = fix_[static_cast<std::size_t>(c)];
-      bx_fixed_[static_cast<std::size_t>(j)] = 1;
-      bx_v_[j] = c_[c];
-    }
+    boxFix(false);
     SolveReport trial;
     trial.sigma_min = 1e300;
     if (boxFace(L, m, L.bhat0, 0, false, trial) == kBoxBail) return false;
@@ -708,12 +686,8 @@ bool VelocitySolver::boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& 
     int block = -1;
     for (int i = 0; i < n_; ++i) {
       if (bx_fixed_[static_cast<std::size_t>(i)]) continue;  // in W
-      const double a = qp_x_[i], v = x_[i], lo = xlo_[i], hi = xhi_[i];
-      double c = 0.0;
-      if (v > hi + bounded::slack(hi)) c = hi;
-      else if (v < lo - bounded::slack(lo)) c = lo;
-      else continue;
-      const double step = std::clamp((c - a) / (v - a), 0.0, 1.0);
+      double step = 0.0, c = 0.0;
+      if (!bounded::blockingStep(qp_x_[i], x_[i], xlo_[i], xhi_[i], step, c)) continue;
       if (step < alpha) alpha = step, block = i, block_c = c;
     }
     if (block >= 0) {

@@ -45,23 +45,33 @@ bool choleskyAboveShift(const Eigen::MatrixBase<DerivedG>& G, const Eigen::Matri
 }
 
 /// Y <- L^-1 Y (forward substitution, each column of Y), L lower triangular (m x m) from
-/// choleskyInPlace (its upper triangle is not read).
+/// choleskyInPlace (its upper triangle is not read). A zero diagonal entry (a factor with a
+/// dependent row left out as a zero column, velocity_solver_box.cpp) gives that row 0: the
+/// minimum-norm solution over the rows kept. choleskyInPlace's factors have none.
 template <typename DerivedL, typename DerivedY>
 void forwardSubstitute(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& Y) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index c = 0; c < Y.cols(); ++c)
     for (Eigen::Index i = 0; i < m; ++i) {
+      if (L(i, i) == 0.0) {
+        Y(i, c) = 0.0;
+        continue;
+      }
       double s = Y(i, c);
       for (Eigen::Index k = 0; k < i; ++k) s -= L(i, k) * Y(k, c);
       Y(i, c) = s / L(i, i);
     }
 }
 
-/// y <- L^-T y (backward substitution), L as above.
+/// y <- L^-T y (backward substitution), L as above (a zero diagonal entry: that entry 0).
 template <typename DerivedL, typename DerivedY>
 void backwardSubstitute(const Eigen::MatrixBase<DerivedL>& L, Eigen::MatrixBase<DerivedY>& y) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index i = m - 1; i >= 0; --i) {
+    if (L(i, i) == 0.0) {
+      y[i] = 0.0;
+      continue;
+    }
     double s = y[i];
     for (Eigen::Index k = i + 1; k < m; ++k) s -= L(k, i) * y[k];
     y[i] = s / L(i, i);

@@ -108,7 +108,7 @@
 // free joints instead of n x n projector updates. The same qdot and report as the general path
 // to rounding (tests/unit/test_solver_box.cpp); it declines, and the general path solves the
 // problem, where a rank decision lies near rounding (docs/design.md 11f). After a box-path
-// solve, nullSpaceProjector() is not updated.
+// solve, nullSpaceProjector() is not the bounded solve's projector.
 
 #include <cstdint>
 #include <vector>
@@ -187,8 +187,9 @@ class VelocitySolver {
   bool setWeight(int row, double weight);
 
   /// The projector onto the null space of the levels above the last one (scaled coordinates
-  /// x = W_q^1/2 qdot), as left by the last solve (a bounded solve by the box path forms none:
-  /// then as the solve before left it). For tests and diagnostics.
+  /// x = W_q^1/2 qdot), as left by the last solve (after a bounded solve by the box path: that
+  /// of the levels solved before the first that reached a bound, not the bounded solve's). For
+  /// tests and diagnostics.
   const Eigen::MatrixXd& nullSpaceProjector() const { return N_; }
 
   int numLevels() const { return static_cast<int>(levels_.size()); }
@@ -329,6 +330,9 @@ class VelocitySolver {
   /// on A~ = A^_F P (m x f); returns the level's rank (velocity_solver_box.cpp).
   int boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, int m, int f, int meaningful, bool normal,
                      const Eigen::VectorXd& target, bool want_beta, SolveReport& rep);
+  /// The fixed joints of a face: the working set fix_ at c_, and (with_hold) the joints the
+  /// levels above hold, at x_prev_.
+  void boxFix(bool with_hold);
   /// The Cholesky factor of U_F U_F^T (U: the rows above, F: the joints not fixed) into bx_LU_;
   /// false where a pivot is within rounding of zero (U_F is near rank deficient).
   bool boxUpperFactor();
