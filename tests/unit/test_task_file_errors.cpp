@@ -134,6 +134,7 @@ const std::vector<BadTask>& goodMessages() {
       {"estimator_startup_batch_negative", 40, "estimator.startup_batch", {"must be from 0 (off) to 1000000 cycles"}},
       {"solver_cholesky_fast_path_not_bool", 40, "solver.cholesky_fast_path", {"expected true or false, got 'sometimes'"}},
       {"solver_active_set_not_bool", 40, "solver.active_set", {"expected true or false, got 'maybe'"}},
+      {"solver_box_path_not_bool", 40, "solver.box_path", {"expected true or false, got 'often'"}},
       {"estimator_startup_batch_per_cycle_one", 40, "estimator.startup_batch_per_cycle", {"must be from 2 to 1000000 stored cycles"}},
       {"estimator_type_unknown", 40, "estimator.type", {"unknown estimator type 'kalman' (ekf, ukf, particle, multi_hypothesis, smoother)"}},
       {"estimator_smoother_window_zero", 40, "estimator.window",
@@ -402,6 +403,20 @@ TEST(TaskFile, SolverActiveSetDefaultsOnAndTurnsOff) {
   EXPECT_FALSE(parseTaskFile(text, "off.yaml", dir).task.solver.active_set);
   text.replace(text.find("solver: {active_set: false}"), std::string("solver: {active_set: false}").size(), "");
   EXPECT_TRUE(parseTaskFile(text, "default.yaml", dir).task.solver.active_set);
+}
+
+// solver.box_path: on by default, off where the file says false.
+TEST(TaskFile, SolverBoxPathDefaultsOnAndTurnsOff) {
+  std::ifstream in(fixturePath("solver_box_path_not_bool"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string dir = sourceDir() + "/tests/data/bad_tasks";
+  const std::string bad = "solver: {box_path: often}", off = "solver: {box_path: false}";
+  text.replace(text.find(bad), bad.size(), off);
+  EXPECT_FALSE(parseTaskFile(text, "off.yaml", dir).task.solver.box_path);
+  text.replace(text.find(off), off.size(), "");
+  EXPECT_TRUE(parseTaskFile(text, "default.yaml", dir).task.solver.box_path);
 }
 
 TEST(TaskFile, TheLaserTracingExampleLoads) {
