@@ -28,8 +28,9 @@ struct SolverOptions {
   /// The bounded solve where no inequality row counts (joint bounds only): the same SNS passes
   /// and active-set iterations in reduced coordinates, a saturated joint a removed column of the
   /// levels' stacked rows (velocity_solver_box.cpp), instead of n x n null-space projectors: the
-  /// same qdot and report to rounding, where every level solve is undamped and its rank decisions
-  /// are clear of rounding (else, and off, the general path).
+  /// same qdot and report to rounding (docs/design.md 11f). The general path solves the problems
+  /// where a rank decision lies near rounding, all of them where cholesky_fast_path is off (exact
+  /// sigma_min asked for), and all of them where this is off.
   bool box_path = true;
 };
 
