@@ -15,6 +15,7 @@ add_library(itasc
   solver/velocity_solver_bounds.cpp
   solver/velocity_solver_active_set.cpp
   solver/velocity_solver_box.cpp
+  solver/velocity_solver_box_face.cpp
   solver/symmetric_eigen.cpp
   estimation/extended_kalman_filter.cpp
   estimation/unscented_kalman_filter.cpp
