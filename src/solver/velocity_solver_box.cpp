@@ -93,6 +93,7 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
       level_scale_ = 1.0;
       level_fit_ = true;
       level_held_ = nfix_ == 0 || !opt_.active_set || allBoundsHeld(x_);
+      L.r.head(m) = bx_r_.head(m);  // the level's residual, as needsActiveSet reads it
       merge(trial, L.priority, rep);
       countSaturated(rep);
       return true;
@@ -486,18 +487,10 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
     L.bhat0.head(m) = L.bhat.head(m);
     bx_S_.middleRows(p, m) = L.Ahat.topRows(m);
     bx_p_ = p;
-    level_index_ = static_cast<int>(k);
     SolveReport lr = rep;
     if (!boxSnsLevel(L, m, first, lr, seeded ? &seed : nullptr, seed_rank)) return false;
     seeded = false;
-    // needsActiveSet
-    bool needs = !level_held_;
-    if (level_held_ && !(level_fit_ && nfix_ == 0 && !higher_saturated_)) {
-      stand_res_ = level_fit_ ? bx_r_.head(m).norm() : snsResidual(L, m);
-      const double tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
-      needs = higher_saturated_ ? stand_res_ > tol
-                                : !(free_res2_ >= 0.0 && stand_res_ <= std::sqrt(free_res2_) + tol) && !scale_maximal_;
-    }
+    const bool needs = needsActiveSet(L, m);  // the general path's test, on the box path's state
     bool kept = false;
     if (opt_.active_set && needs && !boxActiveSet(L, m, rep, kept)) return false;
     if (!kept) {

@@ -390,33 +390,32 @@ TEST(TaskFile, BoundsOneSidedAndBesideATrajectory) {
   EXPECT_DOUBLE_EQ(t.constraints[1].upper, 30.0 * M_PI / 180.0);
 }
 
-// solver.active_set: on by default, off where the file says false (and a non-boolean is an
-// error, in the fixture table above).
-TEST(TaskFile, SolverActiveSetDefaultsOnAndTurnsOff) {
-  std::ifstream in(fixturePath("solver_active_set_not_bool"));
+// A boolean solver option: on by default, off where the file says false (a non-boolean is an
+// error, in the fixture table above). The fixture's line `solver: {key: bad}` is rewritten.
+template <typename Get>
+void solverSwitchDefaultsOnAndTurnsOff(const std::string& fixture, const std::string& key, const std::string& bad,
+                                       Get get) {
+  std::ifstream in(fixturePath(fixture));
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
   const std::string dir = sourceDir() + "/tests/data/bad_tasks";
-  const std::string bad = "solver: {active_set: maybe}";
-  text.replace(text.find(bad), bad.size(), "solver: {active_set: false}");
-  EXPECT_FALSE(parseTaskFile(text, "off.yaml", dir).task.solver.active_set);
-  text.replace(text.find("solver: {active_set: false}"), std::string("solver: {active_set: false}").size(), "");
-  EXPECT_TRUE(parseTaskFile(text, "default.yaml", dir).task.solver.active_set);
+  const std::string bad_line = "solver: {" + key + ": " + bad + "}", off = "solver: {" + key + ": false}";
+  ASSERT_NE(text.find(bad_line), std::string::npos) << fixture;
+  text.replace(text.find(bad_line), bad_line.size(), off);
+  EXPECT_FALSE(get(parseTaskFile(text, "off.yaml", dir).task.solver)) << key;
+  text.replace(text.find(off), off.size(), "");
+  EXPECT_TRUE(get(parseTaskFile(text, "default.yaml", dir).task.solver)) << key;
 }
 
-// solver.box_path: on by default, off where the file says false.
+TEST(TaskFile, SolverActiveSetDefaultsOnAndTurnsOff) {
+  solverSwitchDefaultsOnAndTurnsOff("solver_active_set_not_bool", "active_set", "maybe",
+                                    [](const SolverOptions& o) { return o.active_set; });
+}
+
 TEST(TaskFile, SolverBoxPathDefaultsOnAndTurnsOff) {
-  std::ifstream in(fixturePath("solver_box_path_not_bool"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::string dir = sourceDir() + "/tests/data/bad_tasks";
-  const std::string bad = "solver: {box_path: often}", off = "solver: {box_path: false}";
-  text.replace(text.find(bad), bad.size(), off);
-  EXPECT_FALSE(parseTaskFile(text, "off.yaml", dir).task.solver.box_path);
-  text.replace(text.find(off), off.size(), "");
-  EXPECT_TRUE(parseTaskFile(text, "default.yaml", dir).task.solver.box_path);
+  solverSwitchDefaultsOnAndTurnsOff("solver_box_path_not_bool", "box_path", "often",
+                                    [](const SolverOptions& o) { return o.box_path; });
 }
 
 TEST(TaskFile, TheLaserTracingExampleLoads) {
