@@ -105,28 +105,38 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
     F.diagonal().array() += lambda2;
     if (dropped) F.noalias() += ev[d - 1] * (v0 * v0.transpose());
     if (choleskyInPlace(F)) {
+      // c = A~^# (lambda) rhs in joint space (f), for the residual and, where wanted, for the
+      // target (beta), both right-hand sides through one pair of substitutions.
       auto c = bx_w_.head(f);
-      auto step = [&](const auto& rhs_k) {  // c = A~^# (lambda) rhs_k, in joint space (f)
-        if (normal) {
-          auto v = c.head(f);
-          v.noalias() = At.transpose().lazyProduct(rhs_k);
+      if (normal) {
+        auto v = bx_w2_.head(f);
+        v.noalias() = At.transpose().lazyProduct(res);
+        if (want_beta) {
+          c.noalias() = At.transpose().lazyProduct(target.head(m));
+          choleskySolve2(F, v, c);
+          for (int j = 0; j < f; ++j) beta_[bx_free_[static_cast<std::size_t>(j)]] = c[j];
+        } else {
           forwardSubstitute(F, v);
           backwardSubstitute(F, v);
+        }
+        dF += v;
+      } else {
+        auto y = bx_w2_.head(m);
+        y = res;
+        if (dropped) y -= v0.dot(y) * v0;
+        if (want_beta) {
+          auto yt = bx_yb_.head(m);
+          yt = target.head(m);
+          if (dropped) yt -= v0.dot(yt) * v0;
+          choleskySolve2(F, y, yt);
+          c.noalias() = At.transpose().lazyProduct(yt);
+          for (int j = 0; j < f; ++j) beta_[bx_free_[static_cast<std::size_t>(j)]] = c[j];
         } else {
-          auto y = bx_w2_.head(m);
-          y = rhs_k;
-          if (dropped) y -= v0.dot(y) * v0;
           forwardSubstitute(F, y);
           backwardSubstitute(F, y);
-          c.head(f).noalias() = At.transpose().lazyProduct(y);
         }
-      };
-      if (want_beta) {
-        step(target.head(m));
-        for (int j = 0; j < f; ++j) beta_[bx_free_[static_cast<std::size_t>(j)]] = c[j];
+        dF.noalias() += At.transpose().lazyProduct(y);
       }
-      step(res);
-      dF += c.head(f);
       report();
       return meaningful - (dropped ? 1 : 0);
     }
@@ -230,17 +240,17 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
     }
   }
   if (exact) {
-    forwardSubstitute(G, rhs);
-    backwardSubstitute(G, rhs);
-    dF.noalias() = SF.transpose().lazyProduct(rhs);
-    if (want_beta) {
+    if (want_beta) {  // the residual's and the target's right-hand sides through one pair of substitutions
       auto yb = bx_yb_.head(q);
       yb.head(p).setZero();
       yb.tail(m) = target.head(m);
-      forwardSubstitute(G, yb);
-      backwardSubstitute(G, yb);
+      choleskySolve2(G, rhs, yb);
       for (int c = 0; c < f; ++c) beta_[bx_free_[static_cast<std::size_t>(c)]] = SF.col(c).dot(yb);
+    } else {
+      forwardSubstitute(G, rhs);
+      backwardSubstitute(G, rhs);
     }
+    dF.noalias() = SF.transpose().lazyProduct(rhs);
     rank = m;
     rep.sigma_min = std::min(rep.sigma_min, eps);  // known only to exceed the threshold
     rep.sigma_min_bounded = true;
