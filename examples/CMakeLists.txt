@@ -138,7 +138,7 @@ check(faults estimates ${CHECKS}/check_estimates.py . --from 8 --length-tol 2e-3
 itasc_example(fault_unreachable)
 check(fault_unreachable log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
 check(fault_unreachable summary ${CHECKS}/check_summary.py . status_counts.damped>=1 status_counts.task_scaled>=1
-      status_counts.joint_limited>=1 status_counts.loop_failed>=1)
+      status_counts.joint_limited>=1 status_counts.loop_failed>=1 status_counts.active_set>=1)
 check(fault_unreachable health ${CHECKS}/check_health.py . --never-held --expect-served b --expect-lost a)
 
 # --- issue: a task that keeps working when a loop breaks -----------------------------------
@@ -175,7 +175,7 @@ itasc_example(joint_limits)
 check(joint_limits bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DIR}/models/puma560_narrow_joint4.urdf
       --after 1 --served xa,ya,xb,alphab --max-error 2e-5)
 check(joint_limits summary ${CHECKS}/check_summary.py . status_counts.failed==0 status_counts.joint_limited>=1000
-      status_counts.task_scaled==0)
+      status_counts.task_scaled==0 status_counts.box_path==16001)
 itasc_example(joint_limits_iiwa)  # the 7-DOF arm, two joints narrowed
 check(joint_limits_iiwa bounds ${CHECKS}/check_bounds.py . --urdf ${PROJECT_SOURCE_DIR}/models/iiwa7_narrow_joints35.urdf
       --after 1 --served xa,ya,xb,alphab --max-error 2e-5)

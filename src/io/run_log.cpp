@@ -111,6 +111,8 @@ void RunLog::record(const StepRecord& r) {
   damped_ += r.status.solver.damped;
   scaled_ += r.status.solver.scaled;
   inequality_active_ += r.status.solver.inequalities_active > 0;
+  active_set_ += r.status.solver.active_set_levels > 0;
+  box_path_ += r.status.solver.box_path;
   level_not_achieved_ += r.status.solver.level_not_achieved;
   loop_degraded_ += r.status.worst_loop == LoopStatus::NearSingular || r.status.worst_loop == LoopStatus::NotConverged;
   loop_failed_ += isFailure(r.status.worst_loop);
@@ -313,7 +315,7 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
                         {"damped", damped_}, {"task_scaled", scaled_}, {"level_not_achieved", level_not_achieved_},
                         {"loop_degraded", loop_degraded_}, {"loop_failed", loop_failed_},
                         {"invalid_input", invalid_input_}, {"watchdog", watchdog_}, {"joint_limited", joint_limited_},
-                        {"held", held_}, {"ramping", ramping_}};
+                        {"held", held_}, {"ramping", ramping_}, {"active_set", active_set_}, {"box_path", box_path_}};
   if (has_bounds_) j["status_counts"]["inequality_active"] = inequality_active_;
   if (bad_reference_ > 0) j["status_counts"]["bad_reference"] = bad_reference_;  // a trajectory callback failed
   // Per feature: cycles in each state, and every span it was not served (docs/design.md "When

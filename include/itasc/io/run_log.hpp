@@ -113,6 +113,7 @@ class RunLog {
   std::uint64_t unobservable_ = 0;
   long health_[3] = {0, 0, 0};
   long inequality_active_ = 0;  // cycles with an output inequality at a bound (tasks with bounds)
+  long active_set_ = 0, box_path_ = 0;  // cycles the active set refined a level; solved by the box path
   bool has_bounds_ = false;
   long damped_ = 0, scaled_ = 0, level_not_achieved_ = 0, loop_degraded_ = 0, loop_failed_ = 0;
   long watchdog_ = 0, joint_limited_ = 0, bad_reference_ = 0, est_lockouts_ = 0, est_used_ = 0, est_skipped_ = 0, est_gated_ = 0, est_rejected_ = 0, invalid_input_ = 0, nan_in_log_ = 0;
