@@ -49,6 +49,8 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   auto M = bx_E_.topLeftCorner(d, d);
   if (normal)
     M.noalias() = At.transpose().lazyProduct(At);
+  else if (bx_p_ == 0)
+    M = bx_G_.topLeftCorner(m, m).selfadjointView<Eigen::Lower>();  // no rows above: boxFace's S_F S_F^T (lower), untouched, is A~ A~^T
   else
     M.noalias() = At.lazyProduct(At.transpose());
   auto ev = bx_ev_.head(d);
@@ -197,24 +199,50 @@ void VelocitySolver::boxFix(bool with_hold) {
 int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int stop_rank, bool want_beta,
                             SolveReport& rep) {
   const int p = bx_p_, q = p + m;
+  // Plain loops over the column-major workspaces from here to the factor (sizes are a few rows
+  // and joints: Eigen's dynamic-size expressions cost more than their arithmetic here).
+  const Eigen::Index ls = bx_S_.outerStride(), lf = bx_SF_.outerStride(), lg = bx_G_.outerStride();
+  const double* S = bx_S_.data();
+  const double* xp = x_prev_.data();
+  double* x = x_.data();
+  // rhs = (u; r): u = -U_W d_W, r = b^ - A^ x_{k-1} - A^_W d_W, joint by joint; x = x_{k-1}
+  // with the fixed joints at their values; F the free joints.
+  double* rhs_p = bx_y_.data();
+  for (int a = 0; a < p; ++a) rhs_p[a] = 0.0;
+  for (int i = 0; i < m; ++i) rhs_p[p + i] = target[i];
   int f = 0;
-  for (int j = 0; j < n_; ++j)
-    if (!bx_fixed_[static_cast<std::size_t>(j)]) bx_free_[static_cast<std::size_t>(f++)] = j;
-  // rhs = (u; r): u = -U_W d_W, r = b^ - A^ x_{k-1} - A^_W d_W.
-  auto rhs = bx_y_.head(q);
-  rhs.head(p).setZero();
-  for (int i = 0; i < m; ++i) rhs[p + i] = target[i] - bx_S_.row(p + i).dot(x_prev_);
-  x_ = x_prev_;
   for (int j = 0; j < n_; ++j) {
-    if (!bx_fixed_[static_cast<std::size_t>(j)]) continue;
-    const double d = bx_v_[j] - x_prev_[j];
-    x_[j] = bx_v_[j];
-    if (d != 0.0) rhs.noalias() -= d * bx_S_.col(j).head(q);
+    const double* col = S + j * ls;
+    const double xj = xp[j];
+    for (int i = p; i < q; ++i) rhs_p[i] -= col[i] * xj;
+    if (!bx_fixed_[static_cast<std::size_t>(j)]) {
+      bx_free_[static_cast<std::size_t>(f++)] = j;
+      x[j] = xj;
+      continue;
+    }
+    const double d = bx_v_[j] - xj;
+    x[j] = bx_v_[j];
+    if (d != 0.0)
+      for (int a = 0; a < q; ++a) rhs_p[a] -= d * col[a];
+  }
+  auto rhs = bx_y_.head(q);
+  // S_F, and the lower triangle of G = S_F S_F^T as a sum of the free columns' outer products.
+  double* SFp = bx_SF_.data();
+  double* Gp = bx_G_.data();
+  for (int b = 0; b < q; ++b)
+    for (int a = b; a < q; ++a) Gp[b * lg + a] = 0.0;
+  for (int c = 0; c < f; ++c) {
+    const double* col = S + bx_free_[static_cast<std::size_t>(c)] * ls;
+    double* out = SFp + c * lf;
+    for (int a = 0; a < q; ++a) out[a] = col[a];
+    for (int b = 0; b < q; ++b) {
+      const double cb = col[b];
+      double* g = Gp + b * lg;
+      for (int a = b; a < q; ++a) g[a] += col[a] * cb;
+    }
   }
   auto SF = bx_SF_.topLeftCorner(q, f);
-  for (int c = 0; c < f; ++c) SF.col(c) = bx_S_.col(bx_free_[static_cast<std::size_t>(c)]).head(q);
   auto G = bx_G_.topLeftCorner(q, q);
-  G.noalias() = SF.lazyProduct(SF.transpose());
   int rank_u = 0;
   if (!partialCholesky(G, p, q, rank_u)) return kBoxBail;
   const int freedom = f - rank_u;  // the directions null(U_F) leaves the level
@@ -245,12 +273,23 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
       yb.head(p).setZero();
       yb.tail(m) = target.head(m);
       choleskySolve2(G, rhs, yb);
-      for (int c = 0; c < f; ++c) beta_[bx_free_[static_cast<std::size_t>(c)]] = SF.col(c).dot(yb);
+      const double* y = yb.data();
+      for (int c = 0; c < f; ++c) {
+        const double* col = SFp + c * lf;
+        double t = 0.0;
+        for (int a = 0; a < q; ++a) t += col[a] * y[a];
+        beta_[bx_free_[static_cast<std::size_t>(c)]] = t;
+      }
     } else {
       forwardSubstitute(G, rhs);
       backwardSubstitute(G, rhs);
     }
-    dF.noalias() = SF.transpose().lazyProduct(rhs);
+    for (int c = 0; c < f; ++c) {
+      const double* col = SFp + c * lf;
+      double t = 0.0;
+      for (int a = 0; a < q; ++a) t += col[a] * rhs_p[a];
+      dF[c] = t;
+    }
     rank = m;
     rep.sigma_min = std::min(rep.sigma_min, eps);  // known only to exceed the threshold
     rep.sigma_min_bounded = true;
@@ -268,19 +307,19 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
     dF.noalias() = K.transpose().lazyProduct(z);
     const int meaningful = std::min(m, freedom);  // the others are structural zeros
     if (meaningful > 0) {
-      auto At = bx_At_.block(p, 0, m, f);
+      auto res = bx_r_.head(m);
+      res = rhs.tail(m);
       if (p > 0) {
+        auto At = bx_At_.block(p, 0, m, f);
         auto P = bx_P_.topLeftCorner(f, f);
         P.setIdentity();
         P.noalias() -= K.transpose().lazyProduct(K);
         At.noalias() = SF.bottomRows(m).lazyProduct(P);
-      } else {
-        At = SF.bottomRows(m);  // no rows above: P = I
+        res.noalias() -= SF.bottomRows(m).lazyProduct(dF);
+        rank = boxDampedSolve(At, m, f, meaningful, false, target, want_beta, rep);
+      } else {  // no rows above: P = I, A~ = S_F
+        rank = boxDampedSolve(SF, m, f, meaningful, freedom < m, target, want_beta, rep);
       }
-      auto res = bx_r_.head(m);
-      res = rhs.tail(m);
-      if (p > 0) res.noalias() -= SF.bottomRows(m).lazyProduct(dF);
-      rank = boxDampedSolve(At, m, f, meaningful, p == 0 && freedom < m, target, want_beta, rep);
     }
   }
   // A dependent row above is held where its rhs agrees with the rows it depends on (the
@@ -288,12 +327,18 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
   for (int j = 0; j < p && rank_u < p; ++j)
     if (G(j, j) == 0.0 && !(std::abs(SF.row(j).dot(dF) - bx_u0_[j]) <= 1e-9 * (1.0 + std::abs(bx_u0_[j]))))
       return kBoxBail;
-  for (int c = 0; c < f; ++c) x_[bx_free_[static_cast<std::size_t>(c)]] += dF[c];
-  // The level's residual at its target.
-  auto r = bx_r_.head(m);
-  r = target.head(m);
-  r.noalias() -= bx_S_.middleRows(p, m).lazyProduct(x_);
-  if (r.cwiseAbs().maxCoeff() > opt_.residual_tolerance) {
+  for (int c = 0; c < f; ++c) x[bx_free_[static_cast<std::size_t>(c)]] += dF[c];
+  // The level's residual at its target, joint by joint.
+  double* r = bx_r_.data();
+  for (int i = 0; i < m; ++i) r[i] = target[i];
+  for (int j = 0; j < n_; ++j) {
+    const double* col = S + j * ls + p;
+    const double xj = x[j];
+    for (int i = 0; i < m; ++i) r[i] -= col[i] * xj;
+  }
+  double worst = 0.0;
+  for (int i = 0; i < m; ++i) worst = std::max(worst, std::abs(r[i]));
+  if (worst > opt_.residual_tolerance) {
     rep.level_not_achieved = true;
     if (rep.worst_level == 0) rep.worst_level = L.priority;
   }
