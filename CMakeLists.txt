@@ -42,6 +42,18 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_library(itasc_warnings INTERFACE)
 target_compile_options(itasc_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${ITASC_WERROR}>:-Werror>)
+# Functions start on a cache line and loops on 32 bytes, so that the speed of unchanged code
+# does not move with where the linker happens to place it: with GCC's defaults the EKF's
+# correctSized<5>, the same instructions in two builds, took 119 or 171 ns per cycle by its
+# address alone (BM_itasc_Cycle 1.94 or 2.00 us).
+include(CheckCXXCompilerFlag)
+foreach(_flag -falign-functions=64 -falign-loops=32)
+  string(MAKE_C_IDENTIFIER "ITASC_HAS${_flag}" _var)
+  check_cxx_compiler_flag(${_flag} ${_var})
+  if(${_var})
+    add_compile_options(${_flag})
+  endif()
+endforeach()
 if(ITASC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
