@@ -152,6 +152,10 @@ check(laser_leaves_barrel health ${CHECKS}/check_health.py . --never-held --expe
       --max-qdot-step 0.02)
 set_property(TEST example.laser_leaves_barrel.health APPEND PROPERTY FIXTURES_REQUIRED laser_tracing_known)
 check(laser_leaves_barrel log ${CHECKS}/check_log.py . --rows 16001 ${PUMA})
+# Tracking over the cycles b is served, against every cycle (b's lost span, where y is the model's).
+check(laser_leaves_barrel summary ${CHECKS}/check_summary.py . tracking.alphab.served_rms_after_transient<=0.01
+      tracking.xb.served_rms_after_transient<=1e-3 tracking.alphab.rms_after_transient>=0.1
+      tracking.xa.served_cycles_after_transient==15001)
 # The same on the 7-DOF arm, against laser_tracing_iiwa (its header says what differs).
 itasc_example(laser_leaves_barrel_iiwa)
 check(laser_leaves_barrel_iiwa health ${CHECKS}/check_health.py . --never-held --expect-served a
@@ -160,6 +164,8 @@ check(laser_leaves_barrel_iiwa health ${CHECKS}/check_health.py . --never-held -
       --max-qdot-step 0.02)
 set_property(TEST example.laser_leaves_barrel_iiwa.health APPEND PROPERTY FIXTURES_REQUIRED laser_tracing_iiwa)
 check(laser_leaves_barrel_iiwa log ${CHECKS}/check_log.py . --rows 16001 --urdf ${PROJECT_SOURCE_DIR}/models/iiwa7.urdf)
+check(laser_leaves_barrel_iiwa summary ${CHECKS}/check_summary.py . tracking.alphab.served_rms_after_transient<=0.01
+      tracking.xb.served_rms_after_transient<=1e-3 tracking.alphab.rms_after_transient>=0.1)
 itasc_example(fault_wrong_estimate)
 check(fault_wrong_estimate health ${CHECKS}/check_health.py . --max-held-s 0.5)
 check(fault_wrong_estimate summary ${CHECKS}/check_summary.py . estimate_recoveries.count>=1)

@@ -36,6 +36,7 @@ RunLog::RunLog(const Simulator& sim, const std::string& dir, bool write_csv, Sum
     : sim_(sim), dir_(dir), csv_(write_csv), opt_(opt), decimator_(sim.options().log_rate) {
   const Task& t = sim.task();
   tracking_.resize(static_cast<std::size_t>(t.numConstraints()));
+  served_tracking_.resize(static_cast<std::size_t>(t.numConstraints()));
   features_.resize(static_cast<std::size_t>(t.numFeatures()));
   // Constraints on a laser's surface coordinates (x, y on a plane; x, alpha on a cylinder)
   // are also checked against the true spot.
@@ -170,6 +171,10 @@ void RunLog::record(const StepRecord& r) {
   for (int i = 0; i < t.numConstraints(); ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
     tracking_[k].add(ctl.yd()[i] - ctl.y()[i], after);
+    // The same over the cycles the constraint is in the task: its output's feature served (a
+    // joint's output always is); a lost feature's y is the model's, not a tracking error.
+    const int of = t.constraints[k].output.kind == Output::Kind::Joint ? -1 : t.constraints[k].output.feature;
+    if (of < 0 || isServed(ctl.health().state(of))) served_tracking_[k].add(ctl.yd()[i] - ctl.y()[i], after);
     const int f = spot_constraint_feature_[k];
     if (f >= 0) {
       const double s = (*r.spot_surface)[static_cast<std::size_t>(f)][spot_constraint_coord_[k]];
@@ -300,6 +305,10 @@ std::string RunLog::summaryJson(const std::string& task_path) const {
     c["max"] = s.max;
     c["rms_after_transient"] = s.n_after ? std::sqrt(s.sum2_after / static_cast<double>(s.n_after)) : 0.0;
     c["max_after_transient"] = s.max_after;
+    const auto& sv = served_tracking_[static_cast<std::size_t>(i)];
+    c["served_rms_after_transient"] = sv.n_after ? std::sqrt(sv.sum2_after / static_cast<double>(sv.n_after)) : 0.0;
+    c["served_max_after_transient"] = sv.max_after;
+    c["served_cycles_after_transient"] = sv.n_after;
     const auto& sp = spot_tracking_[static_cast<std::size_t>(i)];
     if (spot_constraint_feature_[static_cast<std::size_t>(i)] >= 0) {
       c["true_spot_rms_m"] = sp.n ? std::sqrt(sp.sum2 / static_cast<double>(sp.n)) : 0.0;
