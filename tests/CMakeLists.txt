@@ -9,6 +9,7 @@ add_executable(itasc_tests
   unit/test_loop_closure.cpp
   unit/test_laser_closure.cpp
   unit/test_velocity_solver.cpp
+  unit/test_cholesky.cpp
   unit/test_solver_active_rows.cpp
   unit/test_solver_bounds.cpp
   unit/test_solver_inequalities.cpp
