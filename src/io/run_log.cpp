@@ -171,10 +171,9 @@ void RunLog::record(const StepRecord& r) {
   for (int i = 0; i < t.numConstraints(); ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
     tracking_[k].add(ctl.yd()[i] - ctl.y()[i], after);
-    // The same over the cycles the constraint is in the task: its output's feature served (a
-    // joint's output always is); a lost feature's y is the model's, not a tracking error.
-    const int of = t.constraints[k].output.kind == Output::Kind::Joint ? -1 : t.constraints[k].output.feature;
-    if (of < 0 || isServed(ctl.health().state(of))) served_tracking_[k].add(ctl.yd()[i] - ctl.y()[i], after);
+    // The same over the cycles the constraint's row is served (FeatureHealth::servedRows: a
+    // joint's always, a feature's while it is served); a lost feature's y is the model's.
+    if (ctl.health().servedRows()[k]) served_tracking_[k].add(ctl.yd()[i] - ctl.y()[i], after);
     const int f = spot_constraint_feature_[k];
     if (f >= 0) {
       const double s = (*r.spot_surface)[static_cast<std::size_t>(f)][spot_constraint_coord_[k]];

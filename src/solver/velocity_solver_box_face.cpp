@@ -43,14 +43,16 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   // one is clear of the rank threshold (100 x zero2), or one is clearly below it (dropped, a
   // 3 x 3 rows form), the step is (M + lambda^2 I)^-1 by Cholesky over the kept directions,
   // lambda from those eigenvalues; else by the Jacobi eigen-decomposition, as the general
-  // path. Returns the level's rank.
+  // path. Returns the level's rank. Called by boxFace only, after its fast path declined: with
+  // no rows above (bx_p_ == 0) At is boxFace's S_F, and the rows form takes M from boxFace's
+  // Gram matrix, which that decline leaves untouched.
   const double eps = opt_.damping_threshold, tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
   const int d = normal ? f : m;
   auto M = bx_E_.topLeftCorner(d, d);
   if (normal)
     M.noalias() = At.transpose().lazyProduct(At);
-  else if (bx_p_ == 0)
-    M = bx_G_.topLeftCorner(m, m).selfadjointView<Eigen::Lower>();  // no rows above: boxFace's S_F S_F^T (lower), untouched, is A~ A~^T
+  else if (bx_p_ == 0)  // no rows above: boxFace's S_F S_F^T (lower triangle), untouched, is A~ A~^T
+    M = bx_G_.topLeftCorner(m, m).selfadjointView<Eigen::Lower>();
   else
     M.noalias() = At.lazyProduct(At.transpose());
   auto ev = bx_ev_.head(d);
@@ -336,9 +338,9 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
     const double xj = x[j];
     for (int i = 0; i < m; ++i) r[i] -= col[i] * xj;
   }
-  double worst = 0.0;
-  for (int i = 0; i < m; ++i) worst = std::max(worst, std::abs(r[i]));
-  if (worst > opt_.residual_tolerance) {
+  bool missed = false;  // a residual above the tolerance, or not a number
+  for (int i = 0; i < m; ++i) missed = missed || !(std::abs(r[i]) <= opt_.residual_tolerance);
+  if (missed) {
     rep.level_not_achieved = true;
     if (rep.worst_level == 0) rep.worst_level = L.priority;
   }

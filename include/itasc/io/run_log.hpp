@@ -104,7 +104,7 @@ class RunLog {
     }
   };
   std::vector<Stat> tracking_, spot_tracking_;
-  std::vector<Stat> served_tracking_;  // per constraint: the cycles its output's feature is served
+  std::vector<Stat> served_tracking_;  // per constraint: the cycles its row is served (FeatureHealth::servedRows)
   std::vector<int> spot_constraint_feature_, spot_constraint_coord_;
   std::vector<double> step_times_;
   std::vector<double> enter_time_;  // per estimated coordinate: time it last entered tolerance (NaN: outside)
