@@ -69,18 +69,12 @@ bool VelocitySolver::needsActiveSet(Level& L, int m) {
 
 bool VelocitySolver::tryActiveSet(Level& L, int m, int dof, bool first, bool last, SolveReport& rep, int& taken) {
   auto restoreSns = [&] {
-    x_ = sns_x_;
+    restoreSnsResult();
     if (!last) N_ = sns_N_;
-    nfix_ = sns_nfix_;
-    std::copy(sns_fix_.begin(), sns_fix_.begin() + nfix_, fix_.begin());
-    c_.head(nfix_) = sns_c_.head(nfix_);
   };
   // SNS's result, to fall back to.
-  sns_x_ = x_;
+  keepSnsResult();
   if (!last) sns_N_ = N_;
-  sns_nfix_ = nfix_;
-  std::copy(fix_.begin(), fix_.begin() + nfix_, sns_fix_.begin());
-  sns_c_.head(nfix_) = c_.head(nfix_);
   if (m > 0) L.bhat.head(m) = L.bhat0.head(m);
   // The null space of the levels above: SNS's, or where a level above saturated a bound, that
   // of their rows alone, the saturations among the bounds the active set works with.
@@ -249,9 +243,7 @@ void VelocitySolver::activeBoundsAt(const Eigen::VectorXd& x) {
     }
     if (!(d2 > 1e-10 * std::max(1.0, gii))) continue;  // dependent on those kept
     L(w, w) = std::sqrt(d2);
-    fix_[static_cast<std::size_t>(w)] = i;
-    c_[w] = c;
-    ++nfix_;
+    fixBound(i, c);  // at w = nfix_
   }
 }
 
@@ -287,9 +279,7 @@ bool VelocitySolver::activeSetLevel(Level& L, int m, int dof, bool first, bool l
     }
     if (block >= 0) {
       qp_x_ += alpha * (x_ - qp_x_);
-      fix_[static_cast<std::size_t>(nfix_)] = block;
-      c_[nfix_] = block_c;
-      ++nfix_;
+      fixBound(block, block_c);
       continue;
     }
     qp_x_ = x_;

@@ -280,9 +280,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
       if (!last) best_N_ = N_;
     }
     if (crit < 0) break;  // violated only through W (rounding): nothing left to saturate
-    fix_[static_cast<std::size_t>(nfix_)] = crit;
-    c_[nfix_] = crit_c;
-    ++nfix_;
+    fixBound(crit, crit_c);
   }
   // The best saturated set and scale found (s < 1). If no scale fits (a level below the first
   // whose zero target would undo, against the bounds, what the levels above did), the level

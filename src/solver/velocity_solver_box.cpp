@@ -121,9 +121,7 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
       best_beta_ = x1_ - x_;
     }
     if (crit < 0) break;
-    fix_[static_cast<std::size_t>(nfix_)] = crit;
-    c_[nfix_] = crit_c;
-    ++nfix_;
+    fixBound(crit, crit_c);
   }
   const bool feasible = best_nfix >= 0;
   const double s = feasible ? std::max(best_s, 0.0) : 0.0;
@@ -281,9 +279,7 @@ bool VelocitySolver::boxActiveBoundsAt(const Eigen::VectorXd& x) {
       forwardSubstitute(bx_LU_.topLeftCorner(p, p), u);
       if (!(1.0 - u.squaredNorm() > 1e-10 * std::max(1.0, gii))) continue;  // dependent on those kept
     }
-    fix_[static_cast<std::size_t>(nfix_)] = i;
-    c_[nfix_] = c;
-    ++nfix_;
+    fixBound(i, c);
     bx_fixed_[static_cast<std::size_t>(i)] = 1;
     if (p > 0 && !boxUpperFactor()) return false;  // kept by the general path's 1e-10, near rounding here
   }
@@ -351,9 +347,7 @@ bool VelocitySolver::boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& 
     }
     if (block >= 0) {
       qp_x_ += alpha * (x_ - qp_x_);
-      fix_[static_cast<std::size_t>(nfix_)] = block;
-      c_[nfix_] = block_c;
-      ++nfix_;
+      fixBound(block, block_c);
       continue;
     }
     qp_x_ = x_;
@@ -374,16 +368,7 @@ bool VelocitySolver::boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& 
 bool VelocitySolver::boxActiveSet(Level& L, int m, SolveReport& rep, bool& kept) {
   // tryActiveSet without inequality rows.
   kept = false;
-  sns_x_ = x_;
-  sns_nfix_ = nfix_;
-  std::copy(fix_.begin(), fix_.begin() + nfix_, sns_fix_.begin());
-  sns_c_.head(nfix_) = c_.head(nfix_);
-  auto restoreSns = [&] {
-    x_ = sns_x_;
-    nfix_ = sns_nfix_;
-    std::copy(sns_fix_.begin(), sns_fix_.begin() + nfix_, fix_.begin());
-    c_.head(nfix_) = sns_c_.head(nfix_);
-  };
+  keepSnsResult();
   const double tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
   double free_res = free_res2_ >= 0.0 ? std::sqrt(free_res2_) : kInf;
   if (higher_saturated_ && level_scale_ > 0.0 && level_scale_ < 1.0 && !(free_res <= tol)) {
@@ -421,7 +406,7 @@ bool VelocitySolver::boxActiveSet(Level& L, int m, SolveReport& rep, bool& kept)
       return true;
     }
   }
-  restoreSns();
+  restoreSnsResult();
   return true;
 }
 

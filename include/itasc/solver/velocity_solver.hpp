@@ -110,6 +110,7 @@
 // problem, where a rank decision lies near rounding (docs/design.md 11f). After a box-path
 // solve, nullSpaceProjector() is not the bounded solve's projector.
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -369,6 +370,12 @@ class VelocitySolver {
   std::vector<int> seed_;  // inequality bounds saturated first in a level (ids n + g), nseed_ of them
   int np_ = 0, nseed_ = 0;
   int nfix_ = 0;
+  /// Bound `id` joins the working set fix_/c_ at value c (an SNS saturation, an active bound).
+  void fixBound(int id, double c) {
+    fix_[static_cast<std::size_t>(nfix_)] = id;
+    c_[nfix_] = c;
+    ++nfix_;
+  }
   // The active-set level (velocity_solver_active_set.cpp): its point, the multipliers, SNS's
   // result kept to fall back to; the level's residual without bounds (attempt 1, pass 0), the
   // scale SNS ended with and whether it held every bound.
@@ -376,6 +383,19 @@ class VelocitySolver {
   Eigen::MatrixXd sns_N_;
   std::vector<int> sns_fix_;
   int sns_nfix_ = 0;
+  /// SNS's result (x_ and its working set) kept for the active set to fall back to, and restored.
+  void keepSnsResult() {
+    sns_x_ = x_;
+    sns_nfix_ = nfix_;
+    std::copy(fix_.begin(), fix_.begin() + nfix_, sns_fix_.begin());
+    sns_c_.head(nfix_) = c_.head(nfix_);
+  }
+  void restoreSnsResult() {
+    x_ = sns_x_;
+    nfix_ = sns_nfix_;
+    std::copy(sns_fix_.begin(), sns_fix_.begin() + nfix_, fix_.begin());
+    c_.head(nfix_) = sns_c_.head(nfix_);
+  }
   double free_res2_ = -1.0, level_scale_ = 1.0, stand_res_ = 0.0;
   bool level_held_ = true, scale_maximal_ = false, level_fit_ = false;  // level_fit_: SNS served it at s = 1
   bool sat_chol_ = false;   // decomposeSaturation: the Cholesky factor (else eigenvectors) in Uw_
