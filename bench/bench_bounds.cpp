@@ -5,7 +5,10 @@
 // 0.5 m/s targets). BM_itasc_SolveUnbounded: the same problems by the unbounded solve.
 // The _SnsAlone variants: the same problems with SolverOptions::active_set off (SNS alone);
 // _General: with SolverOptions::box_path off (the general path, which the box path equals to
-// rounding: tests/unit/test_solver_box.cpp).
+// rounding: tests/unit/test_solver_box.cpp). _NoDualBound: with SolverOptions::dual_bound off
+// (the active set tried wherever SNS scaled a level, as before the bound; the same qdot bit for
+// bit: tests/unit/test_solver_dual_bound.cpp). Counter excluded: the share of problems where
+// the bound spared the active set a level.
 // BM_itasc_SolveBoundedInequalities/{0,1}: the same, plus two output inequalities at priority 1
 // (the flange's angular velocity about x and y, rows 4 and 5: |omega_x|, |omega_y| <= 0.1 rad/s
 // for /1, 1e3 for /0, never reached), beside the same joint box.
@@ -80,11 +83,12 @@ void solveBounded(benchmark::State& state, const SolverOptions& o, const char* n
   Eigen::VectorXd qdot(box.size());
   std::size_t i = 0;
   double sum = 0;
-  long saturating = 0, scaled = 0, solves = 0, active_set = 0, box_path = 0;
+  long saturating = 0, scaled = 0, solves = 0, active_set = 0, box_path = 0, excluded = 0;
   for (auto _ : state) {
     const std::size_t k = i++ % kProblems;
     const SolveReport r = s.solve(p.A[k], p.b[k], nullptr, lower, box, qdot);
     box_path += r.box_path;
+    excluded += r.active_set_excluded > 0;
     saturating += r.saturated > 0;
     active_set += r.active_set_levels > 0;
     scaled += r.scaled;
@@ -96,6 +100,7 @@ void solveBounded(benchmark::State& state, const SolverOptions& o, const char* n
   state.counters["scaled"] = static_cast<double>(scaled) / static_cast<double>(solves);
   state.counters["active_set"] = static_cast<double>(active_set) / static_cast<double>(solves);
   state.counters["box_path"] = static_cast<double>(box_path) / static_cast<double>(solves);
+  state.counters["excluded"] = static_cast<double>(excluded) / static_cast<double>(solves);
   sink(name, sum);
 }
 void BM_itasc_SolveBounded(benchmark::State& state) { solveBounded(state, SolverOptions{}, "BM_itasc_SolveBounded"); }
@@ -107,6 +112,13 @@ void BM_itasc_SolveBounded_General(benchmark::State& state) {
   solveBounded(state, o, "BM_itasc_SolveBounded_General");
 }
 BENCHMARK(BM_itasc_SolveBounded_General)->Arg(0)->Arg(1);
+// The same without the dual bound (SolverOptions::dual_bound off).
+void BM_itasc_SolveBounded_NoDualBound(benchmark::State& state) {
+  SolverOptions o;
+  o.dual_bound = false;
+  solveBounded(state, o, "BM_itasc_SolveBounded_NoDualBound");
+}
+BENCHMARK(BM_itasc_SolveBounded_NoDualBound)->Arg(0)->Arg(1);
 // The same by SNS alone (SolverOptions::active_set off).
 void BM_itasc_SolveBounded_SnsAlone(benchmark::State& state) {
   solveBounded(state, snsAlone(), "BM_itasc_SolveBounded_SnsAlone");

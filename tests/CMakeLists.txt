@@ -15,6 +15,7 @@ add_executable(itasc_tests
   unit/test_solver_inequalities.cpp
   unit/test_solver_active_set.cpp
   unit/test_solver_box.cpp
+  unit/test_solver_dual_bound.cpp
   unit/test_solver_alglib.cpp
   unit/test_point_to_point.cpp
   unit/test_references.cpp

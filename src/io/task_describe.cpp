@@ -161,7 +161,7 @@ std::string describeTask(const TaskFile& tf) {
     << ", rank_tolerance " << fmt("%.3g", s.rank_tolerance) << ", residual_tolerance " << fmt("%.3g", s.residual_tolerance)
     << ", velocity_limit_factor " << fmt("%.6g", s.velocity_limit_factor) << ", cholesky_fast_path "
     << (s.cholesky_fast_path ? "on" : "off") << ", active_set " << (s.active_set ? "on" : "off")
-    << ", box_path " << (s.box_path ? "on" : "off") << "\n";
+    << ", dual_bound " << (s.dual_bound ? "on" : "off") << ", box_path " << (s.box_path ? "on" : "off") << "\n";
   const auto& c = t.consistency;
   o << "consistency: max_iterations " << c.max_iterations << ", tolerance " << fmt("%.3g", c.tolerance)
     << ", singular_rcond " << fmt("%.3g", c.singular_rcond) << ", degraded_rcond " << fmt("%.3g", c.degraded_rcond)

@@ -6,7 +6,7 @@ namespace itasc::detail {
 
 void parseSolver(const Node& s, SolverOptions& o) {
   s.allowKeys({"damping_threshold", "max_damping", "rank_tolerance", "residual_tolerance", "velocity_limit_factor",
-               "cholesky_fast_path", "active_set", "box_path"});
+               "cholesky_fast_path", "active_set", "dual_bound", "box_path"});
   o.damping_threshold = s.nonNegative("damping_threshold", o.damping_threshold);
   o.max_damping = s.nonNegative("max_damping", o.max_damping);
   o.rank_tolerance = s.positive("rank_tolerance", o.rank_tolerance);
@@ -15,6 +15,7 @@ void parseSolver(const Node& s, SolverOptions& o) {
   if (o.velocity_limit_factor > 1) s["velocity_limit_factor"].fail("must be in (0, 1]");
   if (s.has("cholesky_fast_path")) o.cholesky_fast_path = s["cholesky_fast_path"].toBool();
   if (s.has("active_set")) o.active_set = s["active_set"].toBool();
+  if (s.has("dual_bound")) o.dual_bound = s["dual_bound"].toBool();
   if (s.has("box_path")) o.box_path = s["box_path"].toBool();
 }
 

@@ -64,6 +64,24 @@ inline bool blockingStep(double a, double v, double lo, double hi, double& step,
   return true;
 }
 
+/// A lower bound, by LP duality, on the level's residual |b^ - A^ x| over the points the active
+/// set may reach, x = x_prev + z with z in a subspace (projector P) and lo <= x <= hi (the
+/// inequality rows left out: a larger set, a smaller minimum). For any nu and c = P A^^T nu,
+/// nu^T A^ z = c^T z on that subspace, so
+///   |b^ - A^ x| >= nu^T (b^ - A^ x) / |nu| = (nu^T r0 - c^T z) / |nu|
+///              >= (nu^T r0 - sum_j max over x_j in [lo_j, hi_j] of c_j (x_j - x_prev_j)) / |nu|,
+/// r0 = b^ - A^ x_prev. Given nu^T r0, |nu| > 0 and c (n); -inf where a term is not finite.
+inline double residualLowerBound(double nu_r0, double nu_norm, const Eigen::VectorXd& c, const Eigen::VectorXd& x_prev,
+                                 const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, int n) {
+  double support = 0.0;  // sum_j max c_j (x_j - x_prev_j)
+  for (int j = 0; j < n; ++j) {
+    if (c[j] == 0.0) continue;
+    support += c[j] > 0.0 ? c[j] * (hi[j] - x_prev[j]) : c[j] * (lo[j] - x_prev[j]);
+  }
+  const double bound = (nu_r0 - support) / nu_norm;
+  return std::isfinite(bound) ? bound : -kInf;
+}
+
 /// out = N c_id^T, a bound's row carried into the null space N (n x n): N's column id for a
 /// joint (id < n, row e_id^T), N C.row(id - n)^T for an inequality row.
 template <typename Out>

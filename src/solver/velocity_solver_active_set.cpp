@@ -60,6 +60,9 @@ bool VelocitySolver::needsActiveSet(Level& L, int m) {
   // At full target L.r is the level's residual; a scaled level's is at s b^.
   stand_res_ = level_fit_ ? L.r.head(m).norm() : snsResidual(L, m);
   const double tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
+  // SNS scaled the level and a dual bound showed that no point serves it in full: the active
+  // set's result would not be kept (tryActiveSet keeps a scaled, held level's only in full).
+  if (activeSetExcluded()) return false;
   // A saturation above may be what keeps the level from its optimum: only the active set,
   // which may release it, can tell (the certificate of the scale holds in SNS's null space).
   if (higher_saturated_) return stand_res_ > tol;
@@ -325,6 +328,23 @@ int VelocitySolver::wrongSignMultiplier(const Level& L, int m) {
     if (signed_mu < worst) worst = signed_mu, drop = c;
   }
   return drop;
+}
+
+bool VelocitySolver::fullServiceExcluded(Level& L, int m, double s) {
+  if (higher_saturated_ || nseed_ > 0 || m == 0 || !(free_res2_ >= 0.0) || !(s < 1.0)) return false;
+  x1_ = best_a_;  // SNS's point at the best pass's scale (x1_ is free after the passes)
+  x1_.noalias() += s * best_beta_;
+  auto nu = L.coef.head(m), r0 = L.coef_b.head(m);  // free between level solves
+  nu = L.bhat0.head(m);
+  nu.noalias() -= L.Ahat.topRows(m).lazyProduct(x1_);
+  r0 = L.bhat0.head(m);
+  r0.noalias() -= L.Ahat.topRows(m).lazyProduct(x_prev_);
+  const double nn = nu.norm(), tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
+  if (!(nn > 0.0)) return false;
+  g_.noalias() = L.Ahat.topRows(m).transpose().lazyProduct(nu);
+  dx_.noalias() = N_prev_.lazyProduct(g_);  // c = N A^^T nu: the levels above's null space (no saturation)
+  return bounded::residualLowerBound(nu.dot(r0), nn, dx_, x_prev_, xlo_, xhi_, n_) >
+         std::sqrt(free_res2_) + 2.0 * tol;
 }
 
 bool VelocitySolver::scaleIsMaximal(const Level& L, int m) {

@@ -181,6 +181,7 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
   // SNS scaled the level or left a bound violated: the active-set level where it does better.
   if (opt_.active_set && needsActiveSet(L, m) && tryActiveSet(L, m, dof, first, last, rep, taken)) return taken;
   rep = lr;
+  rep.active_set_excluded += activeSetExcluded();
   return taken;
 }
 
@@ -190,6 +191,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
   if (!last) N_prev_ = N_;
   nfix_ = 0;
   scale_maximal_ = false;
+  full_excluded_ = false;
   int best_nfix = -1, rank0 = -1, best_taken = 0;
   double best_s = -1.0;
   SolveReport best_trial;
@@ -217,8 +219,9 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
     // of bounds) and no scale has fitted yet, saturate on at the lower rank: the bounds come
     // before the level's equalities, and standing still would keep the violation.
     if (rank < rank0 && (best_nfix >= 0 || !must)) {
-      scale_maximal_ = opt_.active_set && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m && rank + 1 == m &&
-                       scaleIsMaximal(L, m);
+      if (opt_.active_set && opt_.dual_bound && best_nfix >= 0) full_excluded_ = fullServiceExcluded(L, m, std::max(best_s, 0.0));
+      scale_maximal_ = opt_.active_set && !full_excluded_ && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m &&
+                       rank + 1 == m && scaleIsMaximal(L, m);
       break;
     }
     rank0 = std::min(rank0, rank);

@@ -61,6 +61,7 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
   x_prev_ = x_;
   nfix_ = 0;
   scale_maximal_ = false;
+  full_excluded_ = false;
   int best_nfix = -1, rank0 = -1;
   double best_s = -1.0;
   bool unknown = false;  // a rank stop whose LP certificate the box path could not decide
@@ -82,7 +83,9 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
     if (rank0 < 0) rank0 = rank, trial0 = trial;
     if (pass == 0) free_res2_ = bx_r_.head(m).squaredNorm();  // the level without bounds
     if (rank < rank0) {  // this saturation costs the level rank: the best found stands
-      if (opt_.active_set && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m && rank + 1 == m) {
+      if (opt_.active_set && opt_.dual_bound && best_nfix >= 0) full_excluded_ = boxFullServiceExcluded(L, m, std::max(best_s, 0.0));
+      if (opt_.active_set && !full_excluded_ && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m &&
+          rank + 1 == m) {
         const int cert = boxScaleIsMaximal(L, m);
         scale_maximal_ = cert == 1;
         unknown = cert < 0;
@@ -252,6 +255,36 @@ int VelocitySolver::boxScaleIsMaximal(Level& L, int m) {
     if (lambda < -tol) return 0;
   }
   return 1;
+}
+
+bool VelocitySolver::boxFullServiceExcluded(Level& L, int m, double s) {
+  // fullServiceExcluded; c = N A^^T nu with N = I - K^T K, K = L^+ U on every joint (no level
+  // above saturated: no joint is held).
+  const int p = bx_p_;
+  if (higher_saturated_ || m == 0 || !(free_res2_ >= 0.0) || !(s < 1.0)) return false;
+  x1_ = best_a_;  // SNS's point at the best pass's scale (x1_ is free after the passes)
+  x1_.noalias() += s * best_beta_;
+  const auto A = bx_S_.middleRows(p, m);
+  auto nu = bx_u0_.head(m), r0 = bx_u_.head(m);  // free between faces
+  nu = L.bhat0.head(m);
+  nu.noalias() -= A.lazyProduct(x1_);
+  r0 = L.bhat0.head(m);
+  r0.noalias() -= A.lazyProduct(x_prev_);
+  const double nn = nu.norm(), tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
+  if (!(nn > 0.0)) return false;
+  Eigen::VectorXd& c = bx_d_;
+  c.noalias() = A.transpose().lazyProduct(nu);
+  if (p > 0) {
+    std::fill(bx_fixed_.begin(), bx_fixed_.end(), std::uint8_t{0});
+    if (!boxUpperFactor()) return false;
+    auto K = bx_K_.topLeftCorner(p, n_);
+    K = bx_S_.topRows(p);
+    forwardSubstitute(bx_LU_.topLeftCorner(p, p), K);
+    auto t = bx_yb_.head(p);
+    t.noalias() = K.lazyProduct(c);
+    c.noalias() -= K.transpose().lazyProduct(t);
+  }
+  return bounded::residualLowerBound(nu.dot(r0), nn, c, x_prev_, xlo_, xhi_, n_) > std::sqrt(free_res2_) + 2.0 * tol;
 }
 
 bool VelocitySolver::boxActiveBoundsAt(const Eigen::VectorXd& x) {
@@ -480,6 +513,7 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
     if (opt_.active_set && needs && !boxActiveSet(L, m, rep, kept)) return false;
     if (!kept) {
       rep = lr;
+      rep.active_set_excluded += activeSetExcluded();
       for (int c = 0; c < nfix_; ++c) bx_hold_[static_cast<std::size_t>(fix_[static_cast<std::size_t>(c)])] = 1;
     } else {
       // The active set's working set is what the levels below keep (the rows-only null space).

@@ -135,6 +135,7 @@ const std::vector<BadTask>& goodMessages() {
       {"solver_cholesky_fast_path_not_bool", 40, "solver.cholesky_fast_path", {"expected true or false, got 'sometimes'"}},
       {"solver_active_set_not_bool", 40, "solver.active_set", {"expected true or false, got 'maybe'"}},
       {"solver_box_path_not_bool", 40, "solver.box_path", {"expected true or false, got 'often'"}},
+      {"solver_dual_bound_not_bool", 40, "solver.dual_bound", {"expected true or false, got 'seldom'"}},
       {"estimator_startup_batch_per_cycle_one", 40, "estimator.startup_batch_per_cycle", {"must be from 2 to 1000000 stored cycles"}},
       {"estimator_type_unknown", 40, "estimator.type", {"unknown estimator type 'kalman' (ekf, ukf, particle, multi_hypothesis, smoother)"}},
       {"estimator_smoother_window_zero", 40, "estimator.window",
@@ -416,6 +417,11 @@ TEST(TaskFile, SolverActiveSetDefaultsOnAndTurnsOff) {
 TEST(TaskFile, SolverBoxPathDefaultsOnAndTurnsOff) {
   solverSwitchDefaultsOnAndTurnsOff("solver_box_path_not_bool", "box_path", "often",
                                     [](const SolverOptions& o) { return o.box_path; });
+}
+
+TEST(TaskFile, SolverDualBoundDefaultsOnAndTurnsOff) {
+  solverSwitchDefaultsOnAndTurnsOff("solver_dual_bound_not_bool", "dual_bound", "seldom",
+                                    [](const SolverOptions& o) { return o.dual_bound; });
 }
 
 TEST(TaskFile, TheLaserTracingExampleLoads) {

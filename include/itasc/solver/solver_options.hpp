@@ -25,6 +25,13 @@ struct SolverOptions {
   /// set (velocity_solver_active_set.cpp) and keep that where it does better. Off: SNS alone
   /// (cheaper where bounds bind; docs/design.md 11e has what it costs and gains).
   bool active_set = true;
+  /// With active_set: where SNS scaled a level at its rank stop, no level above saturated, a
+  /// dual bound (LP duality, velocity_solver_active_set.cpp) may show that no point under the
+  /// bounds serves the level in full; then the active set, whose result would not be kept, and
+  /// the LP certificate are not run (SolveReport::active_set_excluded). The same qdot and
+  /// report bit for bit as with this off (tests/unit/test_solver_dual_bound.cpp); off: always
+  /// tried, to test that and to measure what it saves (bench/bench_bounds.cpp).
+  bool dual_bound = true;
   /// The bounded solve where no inequality row counts (joint bounds only): the same SNS passes
   /// and active-set iterations in reduced coordinates, a saturated joint a removed column of the
   /// levels' stacked rows (velocity_solver_box.cpp), instead of n x n null-space projectors: the

@@ -99,8 +99,11 @@
 // Its result is kept where it serves the level in full, holds a bound SNS did not, or leaves a
 // smaller residual where SNS did not scale the level; a task scale in (0, 1) that no point
 // beats stands (SNS keeps the level's direction). An LP certificate at SNS's rank stop shows
-// where its scale is the largest, and the active set is not tried there. docs/design.md 11e
-// has the measured gap to the optimum with and without it.
+// where its scale is the largest, and the active set is not tried there; before it, where no
+// level above saturated, a dual bound on the level's residual over the bounds (LP duality,
+// SolverOptions::dual_bound) may show that no point serves the level in full: then neither
+// runs, as the active set's result would not be kept. docs/design.md 11e has the measured gap
+// to the optimum with and without the active set.
 //
 // The box path (velocity_solver_box.cpp; SolverOptions::box_path, on by default): where no
 // inequality row counts, the same algorithm in reduced coordinates, a saturated joint a
@@ -140,6 +143,9 @@ struct SolveReport {
   /// where it could be served in full, left a bound violated, or could do better without a
   /// saturation of a level above)
   int active_set_levels = 0;
+  /// bounded solve: levels SNS scaled where a dual bound showed that no point serves them in
+  /// full, so the active set was not tried (SolverOptions::dual_bound)
+  int active_set_excluded = 0;
   /// bounded solve: solved by the box path (SolverOptions::box_path), not the general one
   bool box_path = false;
   /// bounded solve: some bound could not be met by saturation (rank-deficient null space) and
@@ -268,6 +274,14 @@ class VelocitySolver {
   /// bounds allows (an LP certificate, velocity_solver_active_set.cpp), so the level cannot be
   /// served in full and the active set need not try.
   bool scaleIsMaximal(const Level& L, int m);
+  /// At SNS's rank stop, the level scaled (best pass at s < 1, its point a + s beta formed in
+  /// x1_): true if a dual bound (bounded::residualLowerBound, nu = the level's residual there)
+  /// shows that no point the active set may reach serves the level in full (within its
+  /// residual without bounds + 2 x the active set's tolerance). Then the active set, whose
+  /// result would not be kept, and the certificate, which would only skip it, need not run: the
+  /// solve's result is the same. Only where no level above saturated and no seeds (the active
+  /// set's null space is SNS's, N_prev_); false where undecided.
+  bool fullServiceExcluded(Level& L, int m, double s);
   /// N_prev_ = the projector onto the null space of the rows of the levels above the current
   /// one (level_index_), their saturations left out (the active set may release them; the
   /// levels' images stay); returns its rank.
@@ -319,6 +333,9 @@ class VelocitySolver {
   bool boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, const SolveReport* seed, int seed_rank);
   /// scaleIsMaximal at SNS's rank stop, by the box path's factors: 1 shown, 0 not, -1 undecided.
   int boxScaleIsMaximal(Level& L, int m);
+  /// fullServiceExcluded by the box path's factors (the null space of the rows above from
+  /// their factor on every joint).
+  bool boxFullServiceExcluded(Level& L, int m, double s);
   bool boxActiveSet(Level& L, int m, SolveReport& rep, bool& kept);
   bool boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& converged);
   /// One face: x_ = x_prev_ + the minimum-norm step that holds the rows of the levels above
@@ -398,6 +415,10 @@ class VelocitySolver {
   }
   double free_res2_ = -1.0, level_scale_ = 1.0, stand_res_ = 0.0;
   bool level_held_ = true, scale_maximal_ = false, level_fit_ = false;  // level_fit_: SNS served it at s = 1
+  bool full_excluded_ = false;  // fullServiceExcluded at SNS's rank stop: the level cannot be served in full
+  /// SNS scaled the level, held its bounds, and the dual bound excluded full service: the
+  /// active set need not try (needsActiveSet).
+  bool activeSetExcluded() const { return full_excluded_ && level_held_ && level_scale_ > 0.0 && level_scale_ < 1.0; }
   bool sat_chol_ = false;   // decomposeSaturation: the Cholesky factor (else eigenvectors) in Uw_
   double sat_zero_ = 0.0;   // its eigen path's zero threshold
   bool higher_saturated_ = false;  // a level above the current one saturated a bound
