@@ -384,7 +384,9 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
     return rep;
   }
   x_.setZero();
-  if (levels_.size() > 1 || n_modified_) N_.setIdentity();  // read by the levels after the first only
+  // N_ = I, as setZero and a diagonal (setIdentity's per-coefficient test costs mispredicted
+  // branches at these sizes; the same values).
+  if (levels_.size() > 1 || n_modified_) N_.setZero(), N_.diagonal().setOnes();  // read by the levels after the first only
   n_modified_ = false;
   int dof = n_;  // dimension of the remaining null space
   bool first = true;  // no level has acted yet: x = 0, N = I

@@ -181,7 +181,6 @@ int VelocitySolver::solveLevelBounded(Level& L, int m, int dof, bool first, bool
   // SNS scaled the level or left a bound violated: the active-set level where it does better.
   if (opt_.active_set && needsActiveSet(L, m) && tryActiveSet(L, m, dof, first, last, rep, taken)) return taken;
   rep = lr;
-  rep.active_set_excluded += activeSetExcluded();
   return taken;
 }
 
@@ -329,6 +328,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
   level_scale_ = s;
   level_fit_ = false;
   level_held_ = !opt_.active_set || allBoundsHeld(x_);  // read by the active set only
+  rep.active_set_excluded += activeSetExcluded();  // needsActiveSet will say no
   merge(fin, L.priority, rep);
   countSaturated(rep);
   return taken;
@@ -365,7 +365,7 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
 void VelocitySolver::solveGeneral(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
                                   SolveReport& rep) {
   x_.setZero();
-  if (levels_.size() > 1 || n_modified_) N_.setIdentity();  // one level: N_ stays I unless saturated
+  if (levels_.size() > 1 || n_modified_) N_.setZero(), N_.diagonal().setOnes();  // one level: N_ stays I unless saturated
   n_modified_ = false;
   int dof = n_;
   bool first = true;

@@ -154,6 +154,7 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
   level_scale_ = s;
   level_fit_ = false;
   level_held_ = !opt_.active_set || allBoundsHeld(x_);
+  rep.active_set_excluded += activeSetExcluded();  // needsActiveSet will say no
   merge(fin, L.priority, rep);
   countSaturated(rep);
   // Where the certificate could not be decided here, the general path's may skip the active set.
@@ -456,7 +457,7 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
   // The levels whose unbounded solve holds the box are the general path's first SNS pass, fit:
   // solved as it solves them (the unbounded solve bit for bit where no bound is reached). From
   // the first level that leaves the box on, the box path.
-  if (levels_.size() > 1 || n_modified_) N_.setIdentity();
+  if (levels_.size() > 1 || n_modified_) N_.setZero(), N_.diagonal().setOnes();  // I (branch-free)
   n_modified_ = levels_.size() > 1;
   int dof = n_, seed_rank = 0;
   bool seeded = false;
@@ -513,7 +514,6 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
     if (opt_.active_set && needs && !boxActiveSet(L, m, rep, kept)) return false;
     if (!kept) {
       rep = lr;
-      rep.active_set_excluded += activeSetExcluded();
       for (int c = 0; c < nfix_; ++c) bx_hold_[static_cast<std::size_t>(fix_[static_cast<std::size_t>(c)])] = 1;
     } else {
       // The active set's working set is what the levels below keep (the rows-only null space).
