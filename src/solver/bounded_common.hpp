@@ -65,18 +65,19 @@ inline bool blockingStep(double a, double v, double lo, double hi, double& step,
 }
 
 /// A lower bound, by LP duality, on the level's residual |b^ - A^ x| over the points the active
-/// set may reach, x = x_prev + z with z in a subspace (projector P) and lo <= x <= hi (the
-/// inequality rows left out: a larger set, a smaller minimum). For any nu and c = P A^^T nu,
-/// nu^T A^ z = c^T z on that subspace, so
+/// set may reach, x = x_prev + z with z in a subspace (projector P) and x within the box as its
+/// bound checks read it, lo - slack(lo) <= x <= hi + slack(hi) (the inequality rows left out: a
+/// larger set, a smaller minimum). For any nu and c = P A^^T nu, nu^T A^ z = c^T z on that
+/// subspace, so
 ///   |b^ - A^ x| >= nu^T (b^ - A^ x) / |nu| = (nu^T r0 - c^T z) / |nu|
-///              >= (nu^T r0 - sum_j max over x_j in [lo_j, hi_j] of c_j (x_j - x_prev_j)) / |nu|,
+///              >= (nu^T r0 - sum_j max over x_j in the box of c_j (x_j - x_prev_j)) / |nu|,
 /// r0 = b^ - A^ x_prev. Given nu^T r0, |nu| > 0 and c (n); -inf where a term is not finite.
 inline double residualLowerBound(double nu_r0, double nu_norm, const Eigen::VectorXd& c, const Eigen::VectorXd& x_prev,
                                  const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, int n) {
   double support = 0.0;  // sum_j max c_j (x_j - x_prev_j)
   for (int j = 0; j < n; ++j) {
-    if (c[j] == 0.0) continue;
-    support += c[j] > 0.0 ? c[j] * (hi[j] - x_prev[j]) : c[j] * (lo[j] - x_prev[j]);
+    if (c[j] == 0.0) continue;  // (an infinite side times zero is no term)
+    support += c[j] > 0.0 ? c[j] * (hi[j] + slack(hi[j]) - x_prev[j]) : c[j] * (lo[j] - slack(lo[j]) - x_prev[j]);
   }
   const double bound = (nu_r0 - support) / nu_norm;
   return std::isfinite(bound) ? bound : -kInf;

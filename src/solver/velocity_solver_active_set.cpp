@@ -22,6 +22,12 @@
 // The start is a feasible point: SNS's result where it holds every bound, else the state before
 // the level where that holds them, else the end of a phase 1 (findFeasiblePoint).
 //
+// When it need not run (needsActiveSet): at SNS's rank stop, the LP certificate (scaleIsMaximal)
+// may show the scale is the largest; before it, where no level above saturated, a dual bound on
+// the level's residual over the bounds (fullServiceExcluded, bounded::residualLowerBound) may
+// show that no point serves a scaled level in full, so that the active set's result would not
+// be kept (SolverOptions::dual_bound).
+//
 // What is kept: the active-set result replaces SNS's where it serves the level in full (its
 // residual that of the level without bounds: SNS's scaling was a false alarm, its saturations
 // the wrong ones), where SNS left a bound violated that the active set holds (a hard bound
@@ -184,7 +190,7 @@ bool VelocitySolver::findFeasiblePoint(int dof) {
 }
 
 int VelocitySolver::rowsOnlyProjector() {
-  N_prev_.setIdentity();
+  N_prev_.setZero(), N_prev_.diagonal().setOnes();  // I (velocity_solver.cpp's note)
   int rank = 0;
   const double tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
   for (int j = 0; j < level_index_; ++j) {
@@ -330,8 +336,11 @@ int VelocitySolver::wrongSignMultiplier(const Level& L, int m) {
   return drop;
 }
 
-bool VelocitySolver::fullServiceExcluded(Level& L, int m, double s) {
-  if (higher_saturated_ || nseed_ > 0 || m == 0 || !(free_res2_ >= 0.0) || !(s < 1.0)) return false;
+bool VelocitySolver::fullServiceExcluded(Level& L, int m, double s, bool box) {
+  // Only a level SNS scaled (s in (0, 1): at s = 0 the active set is kept for a smaller
+  // residual, in full or not), whose active set searches SNS's null space of the levels above
+  // (none of them saturated, no seeds), knowing the level's residual without bounds.
+  if (higher_saturated_ || nseed_ > 0 || m == 0 || !(free_res2_ >= 0.0) || !(s > 0.0 && s < 1.0)) return false;
   x1_ = best_a_;  // SNS's point at the best pass's scale (x1_ is free after the passes)
   x1_.noalias() += s * best_beta_;
   auto nu = L.coef.head(m), r0 = L.coef_b.head(m);  // free between level solves
@@ -339,10 +348,14 @@ bool VelocitySolver::fullServiceExcluded(Level& L, int m, double s) {
   nu.noalias() -= L.Ahat.topRows(m).lazyProduct(x1_);
   r0 = L.bhat0.head(m);
   r0.noalias() -= L.Ahat.topRows(m).lazyProduct(x_prev_);
-  const double nn = nu.norm(), tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
+  const double nn = nu.norm(), tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());  // tryActiveSet's tol
   if (!(nn > 0.0)) return false;
   g_.noalias() = L.Ahat.topRows(m).transpose().lazyProduct(nu);
-  dx_.noalias() = N_prev_.lazyProduct(g_);  // c = N A^^T nu: the levels above's null space (no saturation)
+  if (box) {
+    if (!boxRowsNullSpace(g_, dx_)) return false;
+  } else {
+    dx_.noalias() = N_prev_.lazyProduct(g_);  // c = N A^^T nu: the levels above's null space
+  }
   return bounded::residualLowerBound(nu.dot(r0), nn, dx_, x_prev_, xlo_, xhi_, n_) >
          std::sqrt(free_res2_) + 2.0 * tol;
 }

@@ -218,7 +218,7 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
     // of bounds) and no scale has fitted yet, saturate on at the lower rank: the bounds come
     // before the level's equalities, and standing still would keep the violation.
     if (rank < rank0 && (best_nfix >= 0 || !must)) {
-      if (opt_.active_set && opt_.dual_bound && best_nfix >= 0) full_excluded_ = fullServiceExcluded(L, m, std::max(best_s, 0.0));
+      full_excluded_ = opt_.active_set && opt_.dual_bound && best_nfix >= 0 && fullServiceExcluded(L, m, best_s, false);
       scale_maximal_ = opt_.active_set && !full_excluded_ && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m &&
                        rank + 1 == m && scaleIsMaximal(L, m);
       break;

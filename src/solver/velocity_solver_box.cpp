@@ -29,7 +29,9 @@
 //     active set they are bounds like the others (the rows-only null space);
 //   * a bound's multiplier: mu = N(W, W)^-1 (N A^^T r)_W, N = I - K^T K from the rows above;
 //   * an active bound's independence: N_W(i, i) = 1 - u_i^T (U_F U_F^T)^-1 u_i;
-//   * the LP certificate at SNS's rank stop from the Schur complement's null direction.
+//   * the LP certificate at SNS's rank stop from the Schur complement's null direction;
+//   * the dual bound there (fullServiceExcluded, shared) with the projector onto null(U) on
+//     every joint from the rows above's factor (boxRowsNullSpace).
 // Where a level's unbounded solve holds the box, it is the general path's level solve (bit for
 // bit the unbounded solve where no bound is reached); the first level that leaves the box
 // starts from it. The path declines (false: the general path solves the problem from the
@@ -83,7 +85,7 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
     if (rank0 < 0) rank0 = rank, trial0 = trial;
     if (pass == 0) free_res2_ = bx_r_.head(m).squaredNorm();  // the level without bounds
     if (rank < rank0) {  // this saturation costs the level rank: the best found stands
-      if (opt_.active_set && opt_.dual_bound && best_nfix >= 0) full_excluded_ = boxFullServiceExcluded(L, m, std::max(best_s, 0.0));
+      full_excluded_ = opt_.active_set && opt_.dual_bound && best_nfix >= 0 && fullServiceExcluded(L, m, best_s, true);
       if (opt_.active_set && !full_excluded_ && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m &&
           rank + 1 == m) {
         const int cert = boxScaleIsMaximal(L, m);
@@ -258,34 +260,21 @@ int VelocitySolver::boxScaleIsMaximal(Level& L, int m) {
   return 1;
 }
 
-bool VelocitySolver::boxFullServiceExcluded(Level& L, int m, double s) {
-  // fullServiceExcluded; c = N A^^T nu with N = I - K^T K, K = L^+ U on every joint (no level
-  // above saturated: no joint is held).
+bool VelocitySolver::boxRowsNullSpace(const Eigen::VectorXd& g, Eigen::VectorXd& c) {
+  // c = N g, N = I - K^T K the projector onto null(U) of the rows above on every joint, K =
+  // L^+ U (the rows-only null space, which is SNS's where no joint is held).
   const int p = bx_p_;
-  if (higher_saturated_ || m == 0 || !(free_res2_ >= 0.0) || !(s < 1.0)) return false;
-  x1_ = best_a_;  // SNS's point at the best pass's scale (x1_ is free after the passes)
-  x1_.noalias() += s * best_beta_;
-  const auto A = bx_S_.middleRows(p, m);
-  auto nu = bx_u0_.head(m), r0 = bx_u_.head(m);  // free between faces
-  nu = L.bhat0.head(m);
-  nu.noalias() -= A.lazyProduct(x1_);
-  r0 = L.bhat0.head(m);
-  r0.noalias() -= A.lazyProduct(x_prev_);
-  const double nn = nu.norm(), tol = 1e-8 * (1.0 + L.bhat0.head(m).norm());
-  if (!(nn > 0.0)) return false;
-  Eigen::VectorXd& c = bx_d_;
-  c.noalias() = A.transpose().lazyProduct(nu);
-  if (p > 0) {
-    std::fill(bx_fixed_.begin(), bx_fixed_.end(), std::uint8_t{0});
-    if (!boxUpperFactor()) return false;
-    auto K = bx_K_.topLeftCorner(p, n_);
-    K = bx_S_.topRows(p);
-    forwardSubstitute(bx_LU_.topLeftCorner(p, p), K);
-    auto t = bx_yb_.head(p);
-    t.noalias() = K.lazyProduct(c);
-    c.noalias() -= K.transpose().lazyProduct(t);
-  }
-  return bounded::residualLowerBound(nu.dot(r0), nn, c, x_prev_, xlo_, xhi_, n_) > std::sqrt(free_res2_) + 2.0 * tol;
+  c = g;
+  if (p == 0) return true;
+  std::fill(bx_fixed_.begin(), bx_fixed_.end(), std::uint8_t{0});
+  if (!boxUpperFactor()) return false;
+  auto K = bx_K_.topLeftCorner(p, n_);
+  K = bx_S_.topRows(p);
+  forwardSubstitute(bx_LU_.topLeftCorner(p, p), K);
+  auto t = bx_yb_.head(p);
+  t.noalias() = K.lazyProduct(g);
+  c.noalias() -= K.transpose().lazyProduct(t);
+  return true;
 }
 
 bool VelocitySolver::boxActiveBoundsAt(const Eigen::VectorXd& x) {

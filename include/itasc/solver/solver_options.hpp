@@ -28,8 +28,11 @@ struct SolverOptions {
   /// With active_set: where SNS scaled a level at its rank stop, no level above saturated, a
   /// dual bound (LP duality, velocity_solver_active_set.cpp) may show that no point under the
   /// bounds serves the level in full; then the active set, whose result would not be kept, and
-  /// the LP certificate are not run (SolveReport::active_set_excluded). The same qdot and
-  /// report bit for bit as with this off (tests/unit/test_solver_dual_bound.cpp); off: always
+  /// the LP certificate are not run (SolveReport::active_set_excluded). A solve gives the same
+  /// qdot and report bit for bit as with this off from the same solver state; over consecutive
+  /// solves the same to rounding (a skipped active set leaves the eigen path's warm start as it
+  /// was), and the box path no longer hands the general path a problem where the skipped
+  /// certificate would have been undecided (tests/unit/test_solver_dual_bound.cpp). Off: always
   /// tried, to test that and to measure what it saves (bench/bench_bounds.cpp).
   bool dual_bound = true;
   /// The bounded solve where no inequality row counts (joint bounds only): the same SNS passes

@@ -274,14 +274,14 @@ class VelocitySolver {
   /// bounds allows (an LP certificate, velocity_solver_active_set.cpp), so the level cannot be
   /// served in full and the active set need not try.
   bool scaleIsMaximal(const Level& L, int m);
-  /// At SNS's rank stop, the level scaled (best pass at s < 1, its point a + s beta formed in
-  /// x1_): true if a dual bound (bounded::residualLowerBound, nu = the level's residual there)
-  /// shows that no point the active set may reach serves the level in full (within its
-  /// residual without bounds + 2 x the active set's tolerance). Then the active set, whose
-  /// result would not be kept, and the certificate, which would only skip it, need not run: the
-  /// solve's result is the same. Only where no level above saturated and no seeds (the active
-  /// set's null space is SNS's, N_prev_); false where undecided.
-  bool fullServiceExcluded(Level& L, int m, double s);
+  /// At SNS's rank stop, the level scaled (the best pass at s in (0, 1); its point a + s beta
+  /// formed in x1_): true if a dual bound (bounded::residualLowerBound, nu = the level's
+  /// residual there) shows that no point the active set may reach serves the level in full
+  /// (within its residual without bounds + 2 x the active set's tolerance). Then the active set,
+  /// whose result would not be kept, and the certificate, which would only skip it, need not
+  /// run. Only where no level above saturated and no seeds (the active set's null space is
+  /// SNS's: N_prev_, or by the box path's factor, `box`); false where undecided.
+  bool fullServiceExcluded(Level& L, int m, double s, bool box);
   /// N_prev_ = the projector onto the null space of the rows of the levels above the current
   /// one (level_index_), their saturations left out (the active set may release them; the
   /// levels' images stay); returns its rank.
@@ -333,9 +333,9 @@ class VelocitySolver {
   bool boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, const SolveReport* seed, int seed_rank);
   /// scaleIsMaximal at SNS's rank stop, by the box path's factors: 1 shown, 0 not, -1 undecided.
   int boxScaleIsMaximal(Level& L, int m);
-  /// fullServiceExcluded by the box path's factors (the null space of the rows above from
-  /// their factor on every joint).
-  bool boxFullServiceExcluded(Level& L, int m, double s);
+  /// c = N g with N the projector onto the null space of the rows above (bx_S_'s first bx_p_
+  /// rows) on every joint, by their Cholesky factor; false where a pivot is at rounding.
+  bool boxRowsNullSpace(const Eigen::VectorXd& g, Eigen::VectorXd& c);
   bool boxActiveSet(Level& L, int m, SolveReport& rep, bool& kept);
   bool boxActiveSetLevel(Level& L, int m, SolveReport& out, bool& converged);
   /// One face: x_ = x_prev_ + the minimum-norm step that holds the rows of the levels above
