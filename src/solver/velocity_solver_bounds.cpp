@@ -219,8 +219,10 @@ int VelocitySolver::attemptLevel(Level& L, int m, int dof, bool first, bool last
     // before the level's equalities, and standing still would keep the violation.
     if (rank < rank0 && (best_nfix >= 0 || !must)) {
       full_excluded_ = opt_.active_set && opt_.dual_bound && best_nfix >= 0 && fullServiceExcluded(L, m, best_s, false);
-      scale_maximal_ = opt_.active_set && !full_excluded_ && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m &&
-                       rank + 1 == m && scaleIsMaximal(L, m);
+      // The certificate only for a scale in (0, 1): at s = 0 the active set's result is kept
+      // where its residual is smaller, a largest scale of zero or not.
+      scale_maximal_ = opt_.active_set && !full_excluded_ && best_nfix >= 0 && best_s > 0.0 && best_nfix + 1 == nfix_ &&
+                       rank0 == m && rank + 1 == m && scaleIsMaximal(L, m);
       break;
     }
     rank0 = std::min(rank0, rank);

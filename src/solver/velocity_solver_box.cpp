@@ -86,8 +86,8 @@ bool VelocitySolver::boxSnsLevel(Level& L, int m, bool first, SolveReport& rep, 
     if (pass == 0) free_res2_ = bx_r_.head(m).squaredNorm();  // the level without bounds
     if (rank < rank0) {  // this saturation costs the level rank: the best found stands
       full_excluded_ = opt_.active_set && opt_.dual_bound && best_nfix >= 0 && fullServiceExcluded(L, m, best_s, true);
-      if (opt_.active_set && !full_excluded_ && best_nfix >= 0 && best_nfix + 1 == nfix_ && rank0 == m &&
-          rank + 1 == m) {
+      if (opt_.active_set && !full_excluded_ && best_nfix >= 0 && best_s > 0.0 && best_nfix + 1 == nfix_ &&
+          rank0 == m && rank + 1 == m) {  // (a scale in (0, 1): attemptLevel's note)
         const int cert = boxScaleIsMaximal(L, m);
         scale_maximal_ = cert == 1;
         unknown = cert < 0;

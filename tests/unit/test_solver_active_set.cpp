@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <random>
 
 #include "bounded_problems.hpp"
 #include "itasc/solver/velocity_solver.hpp"
@@ -100,6 +101,50 @@ TEST(SolverActiveSet, WhereNoPointServesTheLevelSnsScaleStands) {
 // problems (2 to 7 joints, 1 to 3 levels, a box of half the scale): the bounds hold, and at the
 // first level where the two differ the active set never serves it worse than SNS alone (it is
 // kept only where it serves a level in full or better); the count where it serves it better.
+// A level SNS serves at scale 0 (its best pass cannot move it towards its target within the
+// box: here a square level whose box has a side at zero, the Controller's box for a joint at
+// its position limit, and a target beyond the box) is not "scaled": the active set's result is
+// kept wherever its residual is smaller, and a certificate that zero is the largest scale must
+// not keep the active set from trying. One level, undamped: the residual is the brute-force
+// optimum's (lexicographic_reference.hpp) wherever SNS ends at scale 0.
+TEST(SolverActiveSet, ALevelAtScaleZeroGetsTheOptimumResidual) {
+  std::mt19937 rng(36);
+  std::uniform_int_distribution<int> nd(2, 6);
+  int at_zero = 0, improved = 0;
+  for (int trial = 0; trial < exhaustiveTrials(2000); ++trial) {
+    Problem p;
+    p.n = nd(rng);
+    p.priority.assign(static_cast<std::size_t>(p.n), 1);
+    p.A = gaussianMatrix(p.n, p.n, rng);
+    p.b = 3.0 * gaussianMatrix(p.n, 1, rng).col(0);
+    p.lo = -Eigen::VectorXd::Constant(p.n, 0.5);
+    p.hi = Eigen::VectorXd::Constant(p.n, 0.5);
+    const int j = trial % p.n;
+    if (trial % 2) p.lo[j] = 0.0;
+    else p.hi[j] = 0.0;
+    p.Ak = {p.A};
+    p.bk = {p.b};
+    SolverOptions sns = undamped();
+    sns.active_set = false;
+    VelocitySolver alone = makeSolver(p, sns), s = makeSolver(p, undamped());
+    Eigen::VectorXd q0(p.n), q(p.n);
+    const SolveReport r0 = alone.solve(p.A, p.b, nullptr, p.lo, p.hi, q0);
+    if (!(r0.scaled && r0.scale == 0.0)) continue;
+    ++at_zero;
+    (void)s.solve(p.A, p.b, nullptr, p.lo, p.hi, q);
+    const LexicographicResult ref = lexicographicOptimum(p.Ak, p.bk, p.lo, p.hi);
+    ASSERT_TRUE(ref.ok) << "trial " << trial;
+    const double res = (p.A * q - p.b).norm(), res_sns = (p.A * q0 - p.b).norm();
+    EXPECT_NEAR(res, ref.residual[0], 1e-8 * (1.0 + p.b.norm())) << "trial " << trial << ": SNS alone " << res_sns;
+    improved += res < res_sns - 1e-8;
+  }
+  std::printf("level at scale 0 (square levels, a box side at zero), %d problems: SNS at scale 0 in %d, the active "
+              "set's smaller residual kept in %d\n",
+              exhaustiveTrials(2000), at_zero, improved);
+  EXPECT_GE(at_zero, exhaustiveTrials(2000) / 20);
+  EXPECT_GE(improved, at_zero / 2);
+}
+
 TEST(SolverActiveSet, WithDampingNeverWorseThanSnsAloneAtTheFirstLevelWhereTheyDiffer) {
   std::mt19937 rng(99);
   int kept = 0, better = 0;
