@@ -384,7 +384,11 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
     return rep;
   }
   x_.setZero();
-  if (levels_.size() > 1 || n_modified_) setIdentityBranchFree(N_);  // read by the levels after the first only
+  // N_ = I (read by the levels after the first only), as setZero and a diagonal, here and in the
+  // bounded solves: the same values, and no per-coefficient test (setIdentity's, a branch, cost
+  // the bounded solve 5% of its time where no bound is reached at some code addresses:
+  // docs/design.md 11f).
+  if (levels_.size() > 1 || n_modified_) N_.setZero(), N_.diagonal().setOnes();
   n_modified_ = false;
   int dof = n_;  // dimension of the remaining null space
   bool first = true;  // no level has acted yet: x = 0, N = I

@@ -190,7 +190,7 @@ bool VelocitySolver::findFeasiblePoint(int dof) {
 }
 
 int VelocitySolver::rowsOnlyProjector() {
-  setIdentityBranchFree(N_prev_);
+  N_prev_.setZero(), N_prev_.diagonal().setOnes();  // I (velocity_solver.cpp's note)
   int rank = 0;
   const double tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
   for (int j = 0; j < level_index_; ++j) {

@@ -367,7 +367,7 @@ SolveReport VelocitySolver::solve(const Eigen::MatrixXd& A, const Eigen::VectorX
 void VelocitySolver::solveGeneral(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const std::uint8_t* active,
                                   SolveReport& rep) {
   x_.setZero();
-  if (levels_.size() > 1 || n_modified_) setIdentityBranchFree(N_);  // one level: N_ stays I unless saturated
+  if (levels_.size() > 1 || n_modified_) N_.setZero(), N_.diagonal().setOnes();  // I; one level: stays I unless saturated
   n_modified_ = false;
   int dof = n_;
   bool first = true;

@@ -332,7 +332,7 @@ int VelocitySolver::boxWrongSignMultiplier(int m) {
       }
     }
   } else {
-    setIdentityBranchFree(G);
+    G.setIdentity();
   }
   for (int c = 0; c < w; ++c) mu[c] = g[fix_[static_cast<std::size_t>(c)]];
   auto F = Uw_.topLeftCorner(w, w);
@@ -446,7 +446,7 @@ bool VelocitySolver::solveBox(const Eigen::MatrixXd& A, const Eigen::VectorXd& b
   // The levels whose unbounded solve holds the box are the general path's first SNS pass, fit:
   // solved as it solves them (the unbounded solve bit for bit where no bound is reached). From
   // the first level that leaves the box on, the box path.
-  if (levels_.size() > 1 || n_modified_) setIdentityBranchFree(N_);
+  if (levels_.size() > 1 || n_modified_) N_.setZero(), N_.diagonal().setOnes();  // I (branch-free)
   n_modified_ = levels_.size() > 1;
   int dof = n_, seed_rank = 0;
   bool seeded = false;

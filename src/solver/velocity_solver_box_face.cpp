@@ -314,7 +314,7 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
       if (p > 0) {
         auto At = bx_At_.block(p, 0, m, f);
         auto P = bx_P_.topLeftCorner(f, f);
-        setIdentityBranchFree(P);
+        P.setIdentity();
         P.noalias() -= K.transpose().lazyProduct(K);
         At.noalias() = SF.bottomRows(m).lazyProduct(P);
         res.noalias() -= SF.bottomRows(m).lazyProduct(dF);

@@ -98,17 +98,5 @@ TEST(Cholesky, InterleavedSubstitutionsEqualTheSingleOnes) {
   }
 }
 
-// setIdentityBranchFree writes setIdentity's values, on square and rectangular blocks of a
-// matrix full of other values.
-TEST(Cholesky, BranchFreeIdentityEqualsSetIdentity) {
-  for (int r = 1; r <= 9; ++r)
-    for (int c = 1; c <= 9; ++c) {
-      Eigen::MatrixXd a = Eigen::MatrixXd::Constant(10, 10, 7.0), b = a;
-      setIdentityBranchFree(a.topLeftCorner(r, c));
-      b.topLeftCorner(r, c).setIdentity();
-      EXPECT_TRUE((a.array() == b.array()).all()) << r << " x " << c;
-    }
-}
-
 }  // namespace
 }  // namespace itasc::test

@@ -31,16 +31,6 @@ bool choleskyInPlace(const Eigen::MatrixBase<Derived>& G_) {
   return true;
 }
 
-/// M = I (square or not), as setZero and a diagonal of ones: the same values as setIdentity,
-/// without its per-coefficient test (a branch that, at the solver's sizes and some code
-/// addresses, cost the bounded solve 5% of its time where no bound is reached: docs/design.md 11f).
-template <typename Derived>
-void setIdentityBranchFree(const Eigen::MatrixBase<Derived>& M_) {
-  Eigen::MatrixBase<Derived>& M = const_cast<Eigen::MatrixBase<Derived>&>(M_);
-  M.setZero();
-  M.diagonal().setOnes();
-}
-
 /// F = the Cholesky factor of G where G - t I is positive definite (every eigenvalue of G then
 /// exceeds t: the well-conditioned test of the solver's fast paths, one factorisation of the
 /// shifted matrix deciding it); false otherwise (F is then scratch). F and G are m x m. Up to
