@@ -9,10 +9,22 @@
 // (the active set tried wherever SNS scaled a level, as before the bound; the same qdot bit for
 // bit: tests/unit/test_solver_dual_bound.cpp). Counter excluded: the share of problems where
 // the bound spared the active set a level.
+// BM_floor_BoxFace/{0,1,2}: not a solver, the arithmetic floor of one face of the box path
+// (velocity_solver_box.cpp) written with Eigen's fixed-size types, on the same problems with two
+// joints fixed at the box: /0 the first level's 3 rows on 5 free joints by LLT<Matrix3d>, /1 the
+// same damped (closed-form eigenvalues, then LLT of M + lambda^2 I), /2 all 4 rows stacked by
+// LLT<Matrix4d> (a second level's face). BM_itasc_SolveBounded/1 solves about 9 faces a problem:
+// the floor tells what a fixed-size rewrite of the faces could save (docs/design.md 11f).
 // BM_itasc_SolveBoundedInequalities/{0,1}: the same, plus two output inequalities at priority 1
 // (the flange's angular velocity about x and y, rows 4 and 5: |omega_x|, |omega_y| <= 0.1 rad/s
 // for /1, 1e3 for /0, never reached), beside the same joint box.
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <random>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 #include "bench_util.hpp"
 #include "itasc/kinematics/urdf_loader.hpp"
@@ -163,6 +175,58 @@ void BM_itasc_SolveBoundedInequalities_SnsAlone(benchmark::State& state) {
   solveBoundedInequalities(state, snsAlone(), "BM_itasc_SolveBoundedInequalities_SnsAlone");
 }
 BENCHMARK(BM_itasc_SolveBoundedInequalities_SnsAlone)->Arg(0)->Arg(1);
+
+void BM_floor_BoxFace(benchmark::State& state) {
+  // x = x_F + x_W with x_W at the box (0.4) on the two fixed joints, so that the face solves
+  // S_F x_F = b - S_W x_W in the minimum norm: x_F = S_F^T (S_F S_F^T)^-1 (b - S_W x_W).
+  const BoundedProblems& p = problems();
+  const int n = static_cast<int>(p.tight.size()), kind = static_cast<int>(state.range(0));
+  std::vector<Eigen::Matrix<double, 4, 7>> S(kProblems);
+  std::vector<std::array<int, 5>> free_joints(kProblems);
+  std::vector<Eigen::Vector4d> rhs(kProblems);
+  if (n != 7) {
+    state.SkipWithError("the floor is written for the 7-joint arm");
+    return;
+  }
+  for (std::size_t k = 0; k < kProblems; ++k) {
+    S[k] = p.A[k];
+    const int w1 = static_cast<int>(k % 7), w2 = static_cast<int>((k / 7 + 1 + k % 7) % 7);
+    const int w2d = w2 == w1 ? (w1 + 1) % 7 : w2;
+    rhs[k] = p.b[k] - 0.4 * (S[k].col(w1) + S[k].col(w2d));
+    int f = 0;
+    for (int j = 0; j < 7; ++j)
+      if (j != w1 && j != w2d) free_joints[k][static_cast<std::size_t>(f++)] = j;
+  }
+  const double eps = SolverOptions{}.damping_threshold, max_damping = SolverOptions{}.max_damping;
+  std::size_t i = 0;
+  double sum = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % kProblems;
+    const auto& F = free_joints[k];
+    double x0 = 0.0;
+    if (kind < 2) {
+      Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+      for (const int j : F) G.noalias() += S[k].col(j).head<3>() * S[k].col(j).head<3>().transpose();
+      if (kind == 1) {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+        es.computeDirect(G, Eigen::EigenvaluesOnly);
+        const double sigma = std::sqrt(std::max(es.eigenvalues()[0], 0.0)), ratio = sigma / eps;
+        if (sigma < eps) G.diagonal().array() += max_damping * max_damping * (1.0 - ratio * ratio);
+      }
+      const Eigen::Vector3d y = Eigen::LLT<Eigen::Matrix3d>(G).solve(rhs[k].head<3>());
+      for (const int j : F) x0 += S[k].col(j).head<3>().dot(y);
+    } else {
+      Eigen::Matrix4d G = Eigen::Matrix4d::Zero();
+      for (const int j : F) G.noalias() += S[k].col(j) * S[k].col(j).transpose();
+      const Eigen::Vector4d y = Eigen::LLT<Eigen::Matrix4d>(G).solve(rhs[k]);
+      for (const int j : F) x0 += S[k].col(j).dot(y);
+    }
+    sum += x0;
+    benchmark::ClobberMemory();
+  }
+  sink("BM_floor_BoxFace", sum);
+}
+BENCHMARK(BM_floor_BoxFace)->Arg(0)->Arg(1)->Arg(2);
 
 void BM_itasc_SolveUnbounded(benchmark::State& state) {
   const BoundedProblems& p = problems();
