@@ -78,3 +78,12 @@ foreach(what small geometry bad)
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/study_tests/${what} ${what})
   set_tests_properties(cli.study.${what} PROPERTIES LABELS cli)
 endforeach()
+
+# The CLI's messages and its run directory (tests/cli/check_cli_outputs.py): a file given to the
+# other command, counts below 1, open spans at the run's end, an earlier run's outputs removed.
+foreach(what wrong_file counts held_spans settings stale_outputs)
+  add_test(NAME cli.outputs.${what}
+           COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli_outputs.py $<TARGET_FILE:itasc_cli>
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/cli_output_tests/${what} ${what})
+  set_tests_properties(cli.outputs.${what} PROPERTIES LABELS cli)
+endforeach()

@@ -17,7 +17,9 @@ printing the path of each figure written, one per line:
   joints.png            q and qdot per joint
   top_view.png          world x-y view of the laser spots (when there is a barrel feature)
 
-A figure is skipped when its columns are absent. Only numpy and matplotlib (Agg) are used.
+A figure is skipped when its columns are absent; a figure of that list left in DIR by an earlier
+run and not written now is removed (with a note), so that every figure in DIR is of this log.
+Only numpy and matplotlib (Agg) are used.
 Exit status: 0 on success, 2 when DIR/log.csv is missing or unreadable, 1 when it has no rows.
 """
 
@@ -776,6 +778,11 @@ def fig_top_view(L, t, outdir, written, cyl_fits):
 
 # --------------------------------------------------------------------------------------------
 
+# Every figure this script writes (the docstring's list).
+FIGURES = ("estimates.png", "estimate_errors.png", "laser_distances.png", "paths.png", "tracking_errors.png",
+           "joints.png", "top_view.png")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description="Plot an `itasc run` output directory (log.csv, summary.json).")
     ap.add_argument("dir", metavar="DIR", help="directory holding log.csv and summary.json")
@@ -823,6 +830,11 @@ def main(argv=None):
     fig_top_view(L, t, outdir, written, cyl_fits)
     for p in written:
         print(p)
+    for name in FIGURES:  # an earlier run's figure this log does not have
+        p = os.path.join(outdir, name)
+        if p not in written and os.path.isfile(p):
+            os.remove(p)
+            print(f"itasc_plot: note: removed {p}, an earlier run's (this log has no such figure)", file=sys.stderr)
     if not written:
         print("itasc_plot: note: no figure written (none of the expected columns present)", file=sys.stderr)
     return 0

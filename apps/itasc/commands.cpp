@@ -1,5 +1,6 @@
 #include "commands.hpp"
 
+#include <cctype>
 #include <cmath>
 
 #include <chrono>
@@ -7,8 +8,10 @@
 #include <fstream>
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -28,8 +31,26 @@ std::string dataDir() {
   return ITASC_INSTALL_DATADIR;
 }
 
+namespace {
+// A file given to the other command (by its extension): the loader's error, and which command
+// reads it.
+bool hasExtension(const std::string& path, std::initializer_list<const char*> exts) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* x : exts)
+    if (e == x) return true;
+  return false;
+}
+}  // namespace
+
 int runDescribe(const DescribeArgs& a) {
-  std::cout << describeRobot(loadUrdf(a.urdf, a.base, a.tip));
+  try {
+    std::cout << describeRobot(loadUrdf(a.urdf, a.base, a.tip));
+  } catch (const ConfigError& e) {
+    if (!hasExtension(a.urdf, {".yaml", ".yml"})) throw;
+    throw ConfigError(std::string(e.what()) + " (itasc describe reads a URDF; for a task file use itasc check " +
+                      a.urdf + ")");
+  }
   return 0;
 }
 
@@ -46,7 +67,15 @@ std::unique_ptr<Simulator> buildSimulator(const TaskFile& tf) {
 }  // namespace
 
 int runCheck(const std::string& task) {
-  const TaskFile tf = loadTaskFile(task);
+  const TaskFile tf = [&] {
+    try {
+      return loadTaskFile(task);
+    } catch (const ConfigError& e) {
+      if (!hasExtension(task, {".urdf", ".xml"})) throw;
+      throw ConfigError(std::string(e.what()) + " (itasc check reads a task file; for a URDF use itasc describe " +
+                        task + ")");
+    }
+  }();
   (void)buildSimulator(tf);
   std::cout << describeTask(tf) << "ok: " << task << " is valid\n";
   return 0;
@@ -97,13 +126,27 @@ int runRun(const RunArgs& a) {
                    redraws);
   }
   RunLog log(sim, a.out);
-  ViewLog view(sim, a.out, tf.urdf);  // the view data: at most 60 of log.csv's rows per second
+  std::optional<ViewLog> view;  // the view data: at most 60 of log.csv's rows per second
+  if (!a.no_view_data) view.emplace(sim, a.out, tf.urdf);
   sim.run([&](const StepRecord& r) {
     log.record(r);
-    if (log.wroteRow()) view.record(r);
+    if (view && log.wroteRow()) view->record(r);
   });
-  view.finish();
+  if (view) view->finish();
   log.finish(a.task);
+  // An earlier run's outputs in DIR that this run does not rewrite: view files would replay that
+  // run, figures show it (the figures: tools/itasc_plot.py's FIGURES; with --plot the script
+  // removes those it does not write).
+  for (const char* name : {"view.html", "view_frames.csv", "view_scene.json", "estimates.png", "estimate_errors.png",
+                           "laser_distances.png", "paths.png", "tracking_errors.png", "joints.png", "top_view.png"}) {
+    const std::string p = a.out + "/" + name;
+    const std::string n = name;
+    const bool rewritten = n == "view.html" ? a.view : n.ends_with(".png") ? a.plot || a.plots_follow : view.has_value();
+    if (!rewritten && std::filesystem::exists(p)) {
+      std::filesystem::remove(p);
+      if (!a.quiet) std::fprintf(stderr, "itasc: note: removed %s, an earlier run's\n", p.c_str());
+    }
+  }
   if (!a.quiet) {
     for (const auto& w : log.warnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
     for (const auto& w : log.serviceWarnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
@@ -181,6 +224,7 @@ int runDemo() {
   RunArgs a;
   a.task = dataDir() + "/examples/fig3_plane_barrel.yaml";
   a.out = "out/fig3_plane_barrel";
+  a.plots_follow = std::filesystem::exists(dataDir() + "/tools/itasc_plot.py");  // plotted below
   std::printf("itasc: the laser tracing demo (the paper's Fig. 3): %s\n", a.task.c_str());
   const int rc = runRun(a);
   if (rc == 0) {  // what the run shows, from its summary
@@ -199,7 +243,7 @@ int runDemo() {
         std::printf("path %-6s true laser spot RMS error after %.0f s: %.3f mm\n", name.c_str(), j["transient_s"].get<double>(),
                     1e3 * c["true_spot_rms_after_transient_m"].get<double>());
   }
-  if (rc == 0 && std::filesystem::exists(dataDir() + "/tools/itasc_plot.py")) {
+  if (rc == 0 && a.plots_follow) {
     runPlot(a.out);
     std::printf("itasc: figures in %s/*.png\n", a.out.c_str());
   }

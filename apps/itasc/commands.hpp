@@ -21,7 +21,8 @@ struct RunArgs {
   std::string task, out;
   std::optional<std::uint64_t> seed;
   std::optional<double> dt, duration, log_rate;
-  bool plot = false, quiet = false, draw_initial = false, view = false, allow_failures = false;
+  bool plot = false, quiet = false, draw_initial = false, view = false, allow_failures = false, no_view_data = false;
+  bool plots_follow = false;  ///< the caller plots the run itself (the demo): its figures are not stale
 };
 struct BatchArgs {
   std::string task, out;

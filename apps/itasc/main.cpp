@@ -26,6 +26,19 @@ namespace {
 const CLI::Validator kNonNegative(
     [](std::string& v) { return !v.empty() && v[0] == '-' ? "must not be negative, got " + v : std::string(); },
     "NONNEGATIVE");
+// A count (--runs, --jobs): an integer of at least 1, said plainly (CLI::PositiveNumber's message
+// prints the range up to DBL_MAX in 300 digits).
+const CLI::Validator kAtLeastOne(
+    [](std::string& v) {
+      try {
+        std::size_t used = 0;
+        const long n = std::stol(v, &used);
+        if (used == v.size() && n >= 1) return std::string();
+      } catch (const std::exception&) {
+      }
+      return "must be an integer of at least 1, got " + v;
+    },
+    "INT>=1");
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -36,7 +49,7 @@ int main(int argc, char** argv) {
   DescribeArgs da;
   da.urdf = dataDir() + "/models/puma560.urdf";
   CLI::App* describe = app.add_subcommand("describe", "describe a robot model: joints, limits, tip pose and Jacobian");
-  describe->add_option("urdf", da.urdf, "URDF file");
+  describe->add_option("urdf", da.urdf, "URDF file (default: the shipped PUMA 560, models/puma560.urdf)");
   describe->add_option("--base", da.base, "base link (default: the root link)");
   describe->add_option("--tip", da.tip, "tip link (default: the only leaf link)");
 
@@ -55,7 +68,11 @@ int main(int argc, char** argv) {
                   "rows of log.csv per simulated second (overrides simulation.log_rate; default: every cycle); "
                   "the summary still covers every cycle");
   run->add_flag("--plot", ra.plot, "also write the figures (itasc plot)");
-  run->add_flag("--view", ra.view, "also write DIR/view.html, the browser replay (itasc view)");
+  CLI::Option* view_flag = run->add_flag("--view", ra.view, "also write DIR/view.html, the browser replay (itasc view)");
+  run->add_flag("--no-view-data", ra.no_view_data,
+                "do not write view_frames.csv and view_scene.json, the data of itasc view (about 17 MB per simulated "
+                "minute at 60 Hz)")
+      ->excludes(view_flag);
   run->add_flag("--quiet", ra.quiet, "print nothing but errors");
   run->add_flag("--allow-failures", ra.allow_failures,
                 "exit 0 even when the task was not served (the robot held in more than 10% of the cycles)");
@@ -73,10 +90,10 @@ int main(int argc, char** argv) {
   BatchArgs ba;
   CLI::App* batch = app.add_subcommand("batch", "Monte-Carlo runs of a task: JSON Lines per run and an aggregate");
   batch->add_option("task", ba.task, "task file (YAML)")->required();
-  batch->add_option("--runs", ba.runs, "number of runs")->required()->check(CLI::PositiveNumber);
+  batch->add_option("--runs", ba.runs, "number of runs")->required()->check(kAtLeastOne);
   batch->add_option("--seed", ba.seed, "first seed; run i uses seed + i")->check(kNonNegative);
   batch->add_option("--out", ba.out, "output directory")->required();
-  batch->add_option("--jobs", ba.jobs, "parallel jobs (default: all cores)");
+  batch->add_option("--jobs", ba.jobs, "parallel jobs, at least 1 (default: all cores)")->check(kAtLeastOne);
   batch->add_option("--duration", ba.duration, "simulated time in s (overrides simulation.duration)");
   batch->add_option("--prior-scale", ba.prior_scale,
                     "multiply the prior sigma of every estimated coordinate by this factor before drawing the initial "
@@ -95,7 +112,7 @@ int main(int argc, char** argv) {
   study->add_option("--seed", sa.seed, "first seed (default 1); run i uses seed + i in every cell")->check(kNonNegative);
   study->add_option("--seed-range", sa.seed_range, "A:B: seeds A..B inclusive, instead of --seed and --runs (to split a study)");
   study->add_option("--out", sa.out, "output directory")->required();
-  study->add_option("--jobs", sa.jobs, "parallel jobs (default: all cores)");
+  study->add_option("--jobs", sa.jobs, "parallel jobs, at least 1 (default: all cores)")->check(kAtLeastOne);
   study->add_option("--duration", sa.duration, "simulated time in s (overrides simulation.duration)");
   study->add_option("--geometry", sa.geometry, "file (the task's geometry) or random (a geometry drawn per seed)")
       ->check(CLI::IsMember({"file", "random"}));

@@ -415,15 +415,19 @@ std::vector<std::string> RunLog::serviceWarnings(double warn_fraction) const {
   std::vector<std::string> out;
   if (rows_ == 0) return out;
   const Task& t = sim_.task();
-  const double dt = sim_.options().dt;
   char buf[96];
-  // "from 1.234 s to 2.345 s (loop no_solution), ..." for at most 5 spans, then a count.
-  auto spansText = [&](const std::vector<LossSpan>& spans) {
+  // "1.234-2.345 s (loop no_solution), ..." for at most 5 spans, then a count. A span runs
+  // from its first cycle to the first cycle served again; an open one (`open`: the last span)
+  // to the run's last row, as in summary.json.
+  auto spansText = [&](const std::vector<LossSpan>& spans, bool open) {
     std::string w;
     for (std::size_t k = 0; k < spans.size() && k < 5; ++k) {
       std::snprintf(buf, sizeof buf, "%s%.3f-%.3f s", k ? ", " : "", spans[k].from, spans[k].to);
       w += buf;
-      if (!spans[k].cause.empty()) w += " (" + spans[k].cause + ")";
+      const bool last_open = open && k + 1 == spans.size();
+      std::string note = spans[k].cause;
+      if (last_open) note += note.empty() ? "to the end" : ", to the end";
+      if (!note.empty()) w += " (" + note + ")";
     }
     if (spans.size() > 5) w += ", and " + std::to_string(spans.size() - 5) + " more";
     return w;
@@ -434,20 +438,20 @@ std::vector<std::string> RunLog::serviceWarnings(double warn_fraction) const {
     const double frac = static_cast<double>(lost) / static_cast<double>(rows_);
     if (!(frac > warn_fraction)) continue;
     std::vector<LossSpan> spans = fl.spans;
-    if (!fl.served) spans.push_back({fl.since, t_end_ + dt, fl.cause});
+    if (!fl.served) spans.push_back({fl.since, t_end_, fl.cause});
     std::snprintf(buf, sizeof buf, "%.1f%% of the cycles (%ld dropped, %ld re-acquiring, %ld held): ", 100.0 * frac,
                   fl.cycles[2], fl.cycles[3], fl.cycles[4]);
     std::string w = "feature '" + t.features[static_cast<std::size_t>(f)].name + "' was not served in " + buf;
-    w += spansText(spans);
+    w += spansText(spans, !fl.served);
     out.push_back(w);
   }
   if (heldFraction() > warn_fraction) {
     std::vector<LossSpan> spans;
     for (const auto& [a, b] : held_spans_) spans.push_back({a, b, ""});
-    if (std::isfinite(held_since_)) spans.push_back({held_since_, t_end_ + dt, ""});
+    if (std::isfinite(held_since_)) spans.push_back({held_since_, t_end_, ""});
     std::snprintf(buf, sizeof buf, "the robot held in %.1f%% of the cycles: ", 100.0 * heldFraction());
     std::string w = buf;
-    w += spansText(spans);
+    w += spansText(spans, std::isfinite(held_since_));
     out.push_back(w);
   }
   return out;

@@ -131,6 +131,7 @@ std::string describeTask(const TaskFile& tf) {
     o << "  " << f.name << ": " << f.typeName() << ", o1 = " << t.objects[static_cast<std::size_t>(f.o1)].name
       << ", o2 = " << t.objects[static_cast<std::size_t>(f.o2)].name;
     o << f.kind->describeParameters(f);
+    o << ", on_loss " << (f.on_loss == LossPolicy::Hold ? "hold" : "drop");
     o << "\n    X_o1_o2 = " << primitives(f.chain, names) << "\n    initial:";
     for (int c = 0; c < 6; ++c) o << " " << names[static_cast<std::size_t>(c)] << "=" << fmt("%.6g", f.initial[c]);
     o << "\n";
@@ -155,7 +156,8 @@ std::string describeTask(const TaskFile& tf) {
   for (const auto& m : t.measurements)
     o << "  " << m.name << ": " << t.features[static_cast<std::size_t>(m.feature)].name << "."
       << t.features[static_cast<std::size_t>(m.feature)].coordinate_names[static_cast<std::size_t>(m.coordinate)]
-      << ", sigma " << fmt("%.6g", m.sigma) << ", range [" << fmt("%.6g", m.min_range) << ", " << fmt("%.6g", m.max_range) << "]\n";
+      << ", sigma " << fmt("%.6g", m.sigma) << ", range [" << fmt("%.6g", m.min_range) << ", " << fmt("%.6g", m.max_range)
+      << "], on_timeout " << toString(m.on_timeout) << "\n";
   const auto& s = t.solver;
   o << "solver: damping_threshold " << fmt("%.6g", s.damping_threshold) << ", max_damping " << fmt("%.6g", s.max_damping)
     << ", rank_tolerance " << fmt("%.3g", s.rank_tolerance) << ", residual_tolerance " << fmt("%.3g", s.residual_tolerance)
@@ -204,15 +206,41 @@ std::string describeTask(const TaskFile& tf) {
           : e.second_order == EstimatorOptions::SecondOrder::On ? "on" : "off")
       << " (threshold " << fmt("%.3g", e.second_order_threshold) << ", recheck every " << e.second_order_recheck
       << " cycles)\n";
-  o << "runtime: watchdog_timeout " << fmt("%.6g", t.runtime.watchdog_timeout) << " s"
-    << (t.runtime.watchdog_timeout > 0 ? "" : " (off)") << ", limit_joint_positions "
-    << (t.runtime.limit_joint_positions ? "on" : "off") << " (margin " << fmt("%.6g", t.runtime.joint_limit_margin)
-    << ")\n";
+  // Every estimator type: the monitors and the start-up batch (EstimatorOptions).
+  o << "estimator monitors: observability_window " << fmt("%.6g", e.observability_window) << " s, observability_check "
+    << e.observability_check << " updates, observability_threshold " << fmt("%.3g", e.observability_threshold)
+    << ", divergence_window " << e.divergence_window << " cycles"
+    << (e.divergence_window > 0 ? ", divergence_probability " + fmt("%.3g", e.divergence_probability) : std::string(" (off)"))
+    << ", startup_batch " << e.startup_batch << " cycles"
+    << (e.startup_batch > 0 ? " (" + std::to_string(e.startup_batch_per_cycle) + " per cycle)" : std::string(" (off)"))
+    << "\n";
+  const auto& rt = t.runtime;
+  o << "runtime: watchdog_timeout " << fmt("%.6g", rt.watchdog_timeout) << " s" << (rt.watchdog_timeout > 0 ? "" : " (off)")
+    << ", limit_joint_positions " << (rt.limit_joint_positions ? "on" : "off") << " (margin "
+    << fmt("%.6g", rt.joint_limit_margin) << "), required [";
+  for (std::size_t k = 0; k < rt.required.size(); ++k)
+    o << (k ? ", " : "") << t.features[static_cast<std::size_t>(rt.required[k])].name;
+  o << "], transition_time " << fmt("%.6g", rt.transition_time) << " s, reacquire_time " << fmt("%.6g", rt.reacquire_time)
+    << " s, rejoin_time " << fmt("%.6g", rt.rejoin_time) << " s, rejoin_speed " << fmt("%.6g", rt.rejoin_speed)
+    << " m/s\n";
   const auto& sim = tf.simulation;
   o << "simulation: dt " << fmt("%.6g", sim.dt) << " s, duration " << fmt("%.6g", sim.duration) << " s, seed " << sim.seed
     << ", encoder resolution " << fmt("%.6g", sim.encoder.resolution) << ", encoder noise " << fmt("%.6g", sim.encoder.noise)
     << ", measurement noise " << (sim.measurement_noise ? "on" : "off") << ", log.csv "
     << (sim.log_rate > 0 ? fmt("%.6g", sim.log_rate) + " rows per s" : std::string("every cycle")) << "\n";
+  for (const SensorFault& f : sim.faults) {  // simulation.faults, as the task file gives them
+    static const char* kinds[] = {"dropout", "outlier", "nan", "inf", "stop", "estimate_offset"};
+    o << "  fault " << kinds[static_cast<int>(f.kind)] << ": ";
+    if (f.kind == SensorFault::Kind::EstimateOffset) {
+      o << t.uncertainty[static_cast<std::size_t>(f.coordinate)].name << " + " << fmt("%.6g", f.magnitude) << " at "
+        << fmt("%.6g", f.from) << " s\n";
+      continue;
+    }
+    o << "measurement " << t.measurements[static_cast<std::size_t>(f.measurement)].name << " from " << fmt("%.6g", f.from)
+      << " s" << (f.kind == SensorFault::Kind::Stop || f.to >= 1e300 ? std::string(" on") : " to " + fmt("%.6g", f.to) + " s");
+    if (f.kind == SensorFault::Kind::Outlier) o << ", magnitude " << fmt("%.6g", f.magnitude) << " m";
+    o << "\n";
+  }
   return o.str();
 }
 

@@ -161,9 +161,18 @@ Robot parseUrdf(const std::string& xml, const std::string& source, const std::st
   urdf_detail::checkUtf8Text(xml, source);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
-  if (doc.Error()) {
-    throw ConfigError(source + ":" + std::to_string(doc.ErrorRow()) + ":" + std::to_string(doc.ErrorCol()) +
-                      ": malformed XML: " + doc.ErrorDesc());
+  if (doc.Error()) {  // TinyXML's row is 1-based; 0 where it has no place (no element at all)
+    std::string what = source;
+    if (doc.ErrorRow() > 0) {
+      what += ':';
+      what += std::to_string(doc.ErrorRow());
+      what += ':';
+      what += std::to_string(doc.ErrorCol());
+    }
+    what += ": malformed XML: ";
+    what += doc.ErrorDesc();
+    if (doc.ErrorRow() <= 0) what += " (no XML element: a URDF is an XML file with a <robot> element)";
+    throw ConfigError(what);
   }
   const JointRecords records = urdf_detail::validate(doc, source);
 

@@ -288,20 +288,27 @@ TEST(FeatureHealth, ARequiredFeatureHoldsTheRobotWithAControlledStop) {
   (void)c.step(0.0, q, qdot);
   last = qdot;
   q += 1e-3 * qdot;
-  int held = 0;
+  int held = 0, a_held_by_robot = 0, b_own_cause = 0;
   double worst_while_held = 0;
   bool at_rest = false;
+  const int fa = tf.task.featureIndex("a"), fb = tf.task.featureIndex("b");
   for (int k = 1; k <= 4000; ++k) {
     const CycleStatus st = c.step(k * 1e-3, q, qdot);
     if (st.held) {
       ++held;
       worst_while_held = std::max(worst_while_held, (qdot - last).cwiseAbs().maxCoeff());
       at_rest = at_rest || qdot.cwiseAbs().maxCoeff() == 0.0;
+      // a, served on its own, is held with the robot and says why; b keeps its own cause.
+      a_held_by_robot += c.health().state(fa) == FeatureState::Held && c.health().cause(fa) == LossCause::RobotHeld;
+      const LossCause cb = c.health().cause(fb);
+      b_own_cause += !isServed(c.health().state(fb)) && (cb == LossCause::Loop || cb == LossCause::BehindSensor);
     }
     last = qdot;
     q += 1e-3 * qdot;
   }
   EXPECT_GT(held, 0);
+  EXPECT_EQ(a_held_by_robot, held);
+  EXPECT_EQ(b_own_cause, held);
   EXPECT_TRUE(at_rest);
   EXPECT_LE(worst_while_held, 10.0 * 1e-3 * (1 + 1e-9));
 }

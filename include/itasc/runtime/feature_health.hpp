@@ -77,7 +77,12 @@ class FeatureHealth {
     const FeatureState s = state_[static_cast<std::size_t>(f)];
     return hold_ && isServed(s) ? FeatureState::Held : s;
   }
-  LossCause cause(int f) const { return cause_[static_cast<std::size_t>(f)]; }
+  /// Why feature f is not served: RobotHeld for a feature of its own served that state() reports
+  /// held because the robot holds for another reason (the same rule as state()).
+  LossCause cause(int f) const {
+    const std::size_t k = static_cast<std::size_t>(f);
+    return hold_ && isServed(state_[k]) ? LossCause::RobotHeld : cause_[k];
+  }
   /// The loop status that made feature f lost (LossCause::Loop).
   LoopStatus lostStatus(int f) const { return lost_status_[static_cast<std::size_t>(f)]; }
   /// The recovery output of a re-acquiring feature at the last applyToRows.
