@@ -151,7 +151,7 @@ int runRun(const RunArgs& a) {
     for (const auto& w : log.warnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
     for (const auto& w : log.serviceWarnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
   }
-  if (!a.quiet) std::printf("itasc: ran '%s' (%.3g s at dt = %.3g s): log in %s/log.csv, summary in %s/summary.json\n",
+  if (!a.quiet) std::printf("itasc: ran '%s' (%.6g s at dt = %.6g s): log in %s/log.csv, summary in %s/summary.json\n",
                             tf.task.name.c_str(), tf.simulation.duration, tf.simulation.dt, a.out.c_str(), a.out.c_str());
   if (a.plot) (void)runPlot(a.out);
   if (a.view) (void)runView(a.out);

@@ -205,13 +205,20 @@ StudyResult runStudy(const std::string& task_path, const StudyOptions& o,
           << cell(1e6 * r.step_time_p99) << "," << cell(r.redraw_rate) << ","
           << (o.random_geometry ? cell(res.geometry_redraw_rate) : std::string()) << "," << r.runs_not_served << "\n";
       if (progress) {
+        // A quantile over no converged run is NaN: "n/a" in the line (the files keep their null).
+        auto secs = [](double v) {
+          char b[32];
+          if (std::isfinite(v)) std::snprintf(b, sizeof b, "%.3g s", v);
+          else std::snprintf(b, sizeof b, "n/a");
+          return std::string(b);
+        };
         char line[400];
         std::snprintf(line, sizeof line,
-                      "%s x%g: success %.1f%%, ended held %.1f%%, convergence p50 %.3g s p90 %.3g s, average NEES %.3g, "
+                      "%s x%g: success %.1f%%, ended held %.1f%%, convergence p50 %s p90 %s, average NEES %.3g, "
                       "overconfident %.1f%%, step median %.3g us p99 %.3g us, redrawn %.1f%%",
-                      sc.estimator.c_str(), k, 100 * r.success_rate, 100 * r.ended_held_rate, r.convergence_p50,
-                      r.convergence_p90, r.nees_time_average, 100 * r.overconfident_rate, 1e6 * r.step_time_median,
-                      1e6 * r.step_time_p99, 100 * r.redraw_rate);
+                      sc.estimator.c_str(), k, 100 * r.success_rate, 100 * r.ended_held_rate,
+                      secs(r.convergence_p50).c_str(), secs(r.convergence_p90).c_str(), r.nees_time_average,
+                      100 * r.overconfident_rate, 1e6 * r.step_time_median, 1e6 * r.step_time_p99, 100 * r.redraw_rate);
         progress(line);
       }
       res.cells.push_back(std::move(sc));
