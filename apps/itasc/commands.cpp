@@ -46,10 +46,11 @@ bool hasExtension(const std::string& path, std::initializer_list<const char*> ex
 int runDescribe(const DescribeArgs& a) {
   try {
     std::cout << describeRobot(loadUrdf(a.urdf, a.base, a.tip));
-  } catch (const ConfigError& e) {
-    if (!hasExtension(a.urdf, {".yaml", ".yml"})) throw;
-    throw ConfigError(std::string(e.what()) + " (itasc describe reads a URDF; for a task file use itasc check " +
-                      a.urdf + ")");
+  } catch (const ConfigError&) {
+    std::error_code ec;  // a task file that exists, given in place of a URDF: say so instead
+    if (!hasExtension(a.urdf, {".yaml", ".yml"}) || !std::filesystem::is_regular_file(a.urdf, ec)) throw;
+    throw ConfigError(a.urdf + ": a task file (YAML), not a URDF: itasc describe reads a URDF; for a task file use itasc check " +
+                      a.urdf);
   }
   return 0;
 }
@@ -70,10 +71,11 @@ int runCheck(const std::string& task) {
   const TaskFile tf = [&] {
     try {
       return loadTaskFile(task);
-    } catch (const ConfigError& e) {
-      if (!hasExtension(task, {".urdf", ".xml"})) throw;
-      throw ConfigError(std::string(e.what()) + " (itasc check reads a task file; for a URDF use itasc describe " +
-                        task + ")");
+    } catch (const ConfigError&) {
+      std::error_code ec;  // a URDF that exists, given in place of a task file: say so instead
+      if (!hasExtension(task, {".urdf", ".xml"}) || !std::filesystem::is_regular_file(task, ec)) throw;
+      throw ConfigError(task + ": a URDF (XML), not a task file: itasc check reads a task file; for a URDF use itasc describe " +
+                        task);
     }
   }();
   (void)buildSimulator(tf);
@@ -125,6 +127,11 @@ int runRun(const RunArgs& a) {
       std::fprintf(stderr, "itasc: note: %d initial estimate(s) drawn from the prior had no physical solution at q0 and were redrawn\n",
                    redraws);
   }
+  // Whether DIR holds an earlier run: only then are that run's outputs removed (below).
+  std::error_code ec;
+  const std::filesystem::path dir(a.out);
+  const bool earlier_run =
+      std::filesystem::is_regular_file(dir / "summary.json", ec) || std::filesystem::is_regular_file(dir / "log.csv", ec);
   RunLog log(sim, a.out);
   std::optional<ViewLog> view;  // the view data: at most 60 of log.csv's rows per second
   if (!a.no_view_data) view.emplace(sim, a.out, tf.urdf);
@@ -134,18 +141,21 @@ int runRun(const RunArgs& a) {
   });
   if (view) view->finish();
   log.finish(a.task);
-  // An earlier run's outputs in DIR that this run does not rewrite: view files would replay that
-  // run, figures show it (the figures: tools/itasc_plot.py's FIGURES; with --plot the script
-  // removes those it does not write).
+  // An earlier run's outputs in DIR (files of these names) that this run has not written: its
+  // view files would replay that run, its figures show it. Those that --plot or --view (or the
+  // demo's plot) draw again are removed too, silently, so that a failed plot leaves none of them
+  // stale. The figures: tools/itasc_plot.py's FIGURES.
   for (const char* name : {"view.html", "view_frames.csv", "view_scene.json", "estimates.png", "estimate_errors.png",
                            "laser_distances.png", "paths.png", "tracking_errors.png", "joints.png", "top_view.png"}) {
-    const std::string p = a.out + "/" + name;
+    const std::filesystem::path p = dir / name;
     const std::string n = name;
-    const bool rewritten = n == "view.html" ? a.view : n.ends_with(".png") ? a.plot || a.plots_follow : view.has_value();
-    if (!rewritten && std::filesystem::exists(p)) {
-      std::filesystem::remove(p);
-      if (!a.quiet) std::fprintf(stderr, "itasc: note: removed %s, an earlier run's\n", p.c_str());
-    }
+    const bool written = n != "view.html" && !n.ends_with(".png") && view.has_value();
+    if (!earlier_run || written || !std::filesystem::is_regular_file(p, ec)) continue;
+    const bool drawn_again = n == "view.html" ? a.view : n.ends_with(".png") && (a.plot || a.plots_follow);
+    if (!std::filesystem::remove(p, ec))
+      std::fprintf(stderr, "itasc: warning: %s, an earlier run's, could not be removed: %s\n", p.c_str(), ec.message().c_str());
+    else if (!a.quiet && !drawn_again)
+      std::fprintf(stderr, "itasc: note: removed %s, an earlier run's\n", p.c_str());
   }
   if (!a.quiet) {
     for (const auto& w : log.warnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "commands.hpp"
 #include "itasc/error.hpp"
@@ -33,10 +34,10 @@ const CLI::Validator kAtLeastOne(
       try {
         std::size_t used = 0;
         const long n = std::stol(v, &used);
-        if (used == v.size() && n >= 1) return std::string();
+        if (used == v.size() && n >= 1 && n <= std::numeric_limits<int>::max()) return std::string();
       } catch (const std::exception&) {
       }
-      return "must be an integer of at least 1, got " + v;
+      return "must be an integer from 1 to " + std::to_string(std::numeric_limits<int>::max()) + ", got " + v;
     },
     "INT>=1");
 }  // namespace
@@ -108,7 +109,7 @@ int main(int argc, char** argv) {
                     "or a hand-over FIRST+SECOND (particle+ekf, multi_hypothesis+ekf, multi_hypothesis+smoother)")
       ->required();
   study->add_option("--prior-scale", sa.prior_scales, "comma-separated prior scales K, e.g. 1,2,3,5")->required();
-  study->add_option("--runs", sa.runs, "runs per cell (seeds seed .. seed + runs - 1)");
+  study->add_option("--runs", sa.runs, "runs per cell (seeds seed .. seed + runs - 1)")->check(kAtLeastOne);
   study->add_option("--seed", sa.seed, "first seed (default 1); run i uses seed + i in every cell")->check(kNonNegative);
   study->add_option("--seed-range", sa.seed_range, "A:B: seeds A..B inclusive, instead of --seed and --runs (to split a study)");
   study->add_option("--out", sa.out, "output directory")->required();

@@ -429,7 +429,7 @@ std::vector<std::string> RunLog::serviceWarnings(double warn_fraction) const {
       if (last_open) note += note.empty() ? "to the end" : ", to the end";
       if (!note.empty()) w += " (" + note + ")";
     }
-    if (spans.size() > 5) w += ", and " + std::to_string(spans.size() - 5) + " more";
+    if (spans.size() > 5) w += ", and " + std::to_string(spans.size() - 5) + " more" + (open ? ", the last to the end" : "");
     return w;
   };
   for (int f = 0; f < t.numFeatures(); ++f) {

@@ -1,5 +1,6 @@
 #include "itasc/io/task_describe.hpp"
 
+#include "itasc/io/run_log.hpp"
 #include "itasc/task/feature_kind.hpp"
 
 #include <algorithm>
@@ -228,12 +229,12 @@ std::string describeTask(const TaskFile& tf) {
     << ", encoder resolution " << fmt("%.6g", sim.encoder.resolution) << ", encoder noise " << fmt("%.6g", sim.encoder.noise)
     << ", measurement noise " << (sim.measurement_noise ? "on" : "off") << ", log.csv "
     << (sim.log_rate > 0 ? fmt("%.6g", sim.log_rate) + " rows per s" : std::string("every cycle")) << "\n";
-  for (const SensorFault& f : sim.faults) {  // simulation.faults, as the task file gives them
+  for (const SensorFault& f : sim.faults) {  // simulation.faults, in SI units
     static const char* kinds[] = {"dropout", "outlier", "nan", "inf", "stop", "estimate_offset"};
     o << "  fault " << kinds[static_cast<int>(f.kind)] << ": ";
     if (f.kind == SensorFault::Kind::EstimateOffset) {
-      o << t.uncertainty[static_cast<std::size_t>(f.coordinate)].name << " + " << fmt("%.6g", f.magnitude) << " at "
-        << fmt("%.6g", f.from) << " s\n";
+      o << t.uncertainty[static_cast<std::size_t>(f.coordinate)].name << " + " << fmt("%.6g", f.magnitude)
+        << (RunLog::isAngle(t, f.coordinate) ? " rad" : " m") << " at " << fmt("%.6g", f.from) << " s\n";
       continue;
     }
     o << "measurement " << t.measurements[static_cast<std::size_t>(f.measurement)].name << " from " << fmt("%.6g", f.from)

@@ -3,18 +3,22 @@
 
 Usage: check_cli_outputs.py ITASC SOURCE_DIR WORK_DIR {wrong_file|counts|held_spans|stale_outputs}
 
-wrong_file:    `describe` of a task file and `check` of a URDF: exit 2, the loader's error and
-               the command that reads the file; an empty URDF has no line:column of 0:0.
-counts:        `batch --jobs 0`, `--jobs -1`, `--runs 0`, `--runs x`: exit 1, "at least 1".
+wrong_file:    `describe` of a task file and `check` of a URDF: exit 2, and which command reads
+               the file; no such hint for a missing file or a real URDF error; an XML error
+               without a place has no line:column of 0:0.
+counts:        `batch --jobs 0`, `--jobs -1`, `--runs 0`, `--runs x`, `--runs 3000000000`,
+               `study --runs 0`: exit 1, "must be an integer from 1 to 2147483647".
 held_spans:    fault_unreachable with `on_loss: hold` on feature a: the robot holds from 4.819 s
                to the end; the warnings and summary.json end the open spans at the last row
                (16.000 s, not 16.001), and feature b, held with the robot, says robot_held.
 settings:      `check` prints the settings a user sets that it used to leave out: on_loss,
                on_timeout, runtime's required and times, the estimator's monitors and start-up
-               batch, and simulation.faults.
-stale_outputs: a run directory reused: an earlier run's view files and a figure this log has
-               no data for are removed (with a note), --no-view-data writes no view data, and
-               --view with --no-view-data is refused.
+               batch, and simulation.faults (with units).
+stale_outputs: a directory that holds no run is not touched; in one that holds an earlier run,
+               its view files and figures that this run does not write are removed (a note
+               each, none with --quiet), a directory of such a name and other files stay; the
+               CLI's list of figures is tools/itasc_plot.py's; --view with --no-view-data is
+               refused.
 """
 
 import json
@@ -47,9 +51,17 @@ def expect(rc_text, rc, *needles):
 def wrong_file(itasc, src, work):
     task = os.path.join(src, "examples/laser_tracing_known.yaml")
     urdf = os.path.join(src, "models/puma560.urdf")
-    expect(run([itasc, "describe", task]), 2, "malformed XML", f"for a task file use itasc check {task}")
-    expect(run([itasc, "check", urdf]), 2, "YAML syntax error", f"for a URDF use itasc describe {urdf}")
+    expect(run([itasc, "describe", task]), 2, f"{task}: a task file (YAML), not a URDF",
+           f"for a task file use itasc check {task}")
+    expect(run([itasc, "check", urdf]), 2, f"{urdf}: a URDF (XML), not a task file", f"for a URDF use itasc describe {urdf}")
+    # No hint where the file is missing or is what the command reads, with an error of its own.
     os.makedirs(work, exist_ok=True)
+    for args in (["describe", os.path.join(work, "missing.yaml")], ["check", os.path.join(work, "missing.urdf")],
+                 ["describe", os.path.join(src, "tests/data/bad_malformed_xml.urdf")]):
+        rc, text = run([itasc] + args)
+        expect((rc, text), 2)
+        if "itasc check" in text or "itasc describe" in text:
+            fail(f"{args}: a hint where none applies")
     blank = os.path.join(work, "comment_only.urdf")
     with open(blank, "w") as f:
         f.write("<!-- no element -->\n")
@@ -63,9 +75,11 @@ def counts(itasc, src, work):
     task = os.path.join(src, "examples/fig3_plane_barrel.yaml")
     out = os.path.join(work, "batch")
     shutil.rmtree(out, ignore_errors=True)
-    for opt in (["--jobs", "0"], ["--jobs", "-1"], ["--runs", "0"], ["--runs", "x"]):
+    for opt in (["--jobs", "0"], ["--jobs", "-1"], ["--runs", "0"], ["--runs", "x"], ["--runs", "3000000000"]):
         args = [itasc, "batch", task, "--runs", "2", "--out", out] + opt
-        expect(run(args), 1, "must be an integer of at least 1", opt[0])
+        expect(run(args), 1, "must be an integer from 1 to 2147483647", opt[0])
+    expect(run([itasc, "study", task, "--estimators", "ekf", "--prior-scale", "1", "--runs", "0", "--out", out]), 1,
+           "--runs: must be an integer from 1 to 2147483647")
     if os.path.exists(out):
         fail("--out written")
 
@@ -127,34 +141,61 @@ def settings(itasc, src, work):
            "on_timeout drop_measurement", "required [b], transition_time 0.3 s, reacquire_time 0.2 s, rejoin_time 2 s, "
            "rejoin_speed 0.1 m/s", "observability_window 2.5 s", "divergence_window 700 cycles, divergence_probability 0.001",
            "startup_batch 0 cycles (off)", "fault dropout: measurement z2 from 4 s to 6 s")
+    expect(run([itasc, "check", os.path.join(src, "examples/fault_wrong_estimate.yaml")]), 0,
+           "fault estimate_offset: xu_b + 0.02 m at 8 s", "fault estimate_offset: alpha_a + 0.0349066 rad at 8 s")
+    expect(run([itasc, "check", os.path.join(src, "examples/faults.yaml")]), 0,
+           "fault outlier: measurement z1 from 7 s to 7.02 s, magnitude 0.05 m", "fault stop: measurement z1 from 14 s on")
 
 
 def stale_outputs(itasc, src, work):
     task = os.path.join(src, "examples/laser_tracing_known.yaml")
+    short = ["--duration", "0.5"]
+    stale = ["view.html", "view_frames.csv", "view_scene.json", "estimates.png", "joints.png"]
+
+    def plant(out, names):
+        shutil.rmtree(out, ignore_errors=True)
+        os.makedirs(out)
+        for name in names:
+            with open(os.path.join(out, name), "w") as f:
+                f.write("an earlier run's\n")
+
+    # A directory that holds no run: nothing in it is touched.
+    out = os.path.join(work, "not_a_run")
+    plant(out, stale + ["notes.txt"])
+    expect(run([itasc, "run", task, "--out", out, "--no-view-data"] + short), 0)
+    for name in stale + ["notes.txt"]:
+        with open(os.path.join(out, name)) as f:
+            if f.read() != "an earlier run's\n":
+                fail(f"{name}, not a run's output, was touched")
+    # An earlier run (its log.csv): its outputs this run does not write go, each with a note; a
+    # directory of such a name and other files stay.
     out = os.path.join(work, "reused")
-    shutil.rmtree(out, ignore_errors=True)
-    os.makedirs(out)
-    stale = ["view.html", "view_frames.csv", "view_scene.json", "estimates.png"]  # no estimation in this task
-    for name in stale:
-        with open(os.path.join(out, name), "w") as f:
-            f.write("an earlier run's\n")
-    expect(run([itasc, "run", task, "--out", out, "--duration", "0.5", "--no-view-data", "--plot"]), 0,
-           "removed " + os.path.join(out, "view.html"), "removed " + os.path.join(out, "estimates.png"))
+    plant(out, stale + ["log.csv", "notes.txt"])
+    os.makedirs(os.path.join(out, "top_view.png", "inner"))
+    rc_text = run([itasc, "run", task, "--out", out, "--no-view-data"] + short)
+    expect(rc_text, 0, *["removed " + os.path.join(out, n) + ", an earlier run's" for n in stale])
     left = sorted(os.listdir(out))
-    for name in stale:
-        if name in left:
-            fail(f"{name} left in {out}: {left}")
-    for name in ("log.csv", "summary.json", "joints.png", "paths.png"):
+    if any(n in left for n in stale) or "notes.txt" not in left or "top_view.png" not in left:
+        fail(f"after the run: {left}")
+    # With --plot the figures are drawn again (no note for them); this log has none for estimates.
+    plant(out, stale + ["log.csv"])
+    rc_text = run([itasc, "run", task, "--out", out, "--plot", "--quiet"] + short)
+    expect(rc_text, 0)
+    if "removed" in rc_text[1]:
+        fail("a note with --quiet")
+    left = sorted(os.listdir(out))
+    for name in ("log.csv", "summary.json", "joints.png", "paths.png", "view_frames.csv", "view_scene.json"):
         if name not in left:
             fail(f"{name} not written: {left}")
-    # Without the flag the view data is written again; the figures of the run before, not asked
-    # for now, are removed.
-    expect(run([itasc, "run", task, "--out", out, "--duration", "0.5"]), 0, "removed " + os.path.join(out, "joints.png"))
-    left = sorted(os.listdir(out))
-    if "view_frames.csv" not in left or "view_scene.json" not in left or "view.html" in left:
-        fail(f"view files after a plain run: {left}")
-    if any(n.endswith(".png") for n in left):
-        fail(f"an earlier run's figures left: {left}")
+    with open(os.path.join(out, "view_frames.csv")) as f:
+        if f.read(1) != "t":
+            fail("view_frames.csv not this run's")
+    if "estimates.png" in left or "view.html" in left:
+        fail(f"an earlier run's files left: {left}")
+    # A run without --plot removes the figures of the run before.
+    expect(run([itasc, "run", task, "--out", out] + short), 0, "removed " + os.path.join(out, "joints.png"))
+    if any(n.endswith(".png") for n in os.listdir(out)):
+        fail(f"an earlier run's figures left: {sorted(os.listdir(out))}")
     # The CLI's list of figures is the plotting script's.
     with open(os.path.join(src, "tools/itasc_plot.py")) as f:
         script = f.read()
