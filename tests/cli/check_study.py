@@ -17,18 +17,11 @@ import json
 import math
 import os
 import shutil
-import subprocess
 import sys
 
 
-def run(args):
-    p = subprocess.run(args, capture_output=True, text=True)
-    return p.returncode, p.stdout + p.stderr
-
-
-def fail(msg):
-    print("FAIL:", msg)
-    sys.exit(1)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cli_util import fail, run  # noqa: E402
 
 
 def small(itasc, src, work):
