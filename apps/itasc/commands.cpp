@@ -107,6 +107,29 @@ TaskFile loadWithOverrides(const std::string& task, const std::optional<std::uin
 }
 }  // namespace
 
+namespace {
+// An earlier run's outputs in DIR (regular files of these names) that this run has not written:
+// its view files would replay that run, its figures show it. Those that --plot or --view (or
+// the demo's plot) draw again are removed too, silently, so that a failed plot leaves none of
+// them stale. A file that cannot be removed is a warning, not a failed run. The figures:
+// tools/itasc_plot.py's FIGURES (tests/cli/check_cli_outputs.py compares the two lists).
+void removeEarlierOutputs(const std::filesystem::path& dir, const RunArgs& a, bool view_data_written) {
+  std::error_code ec;
+  for (const char* name : {"view.html", "view_frames.csv", "view_scene.json", "estimates.png", "estimate_errors.png",
+                           "laser_distances.png", "paths.png", "tracking_errors.png", "joints.png", "top_view.png"}) {
+    const std::filesystem::path p = dir / name;
+    const std::string n = name;
+    const bool figure = n.ends_with(".png"), page = n == "view.html";
+    if ((!figure && !page && view_data_written) || !std::filesystem::is_regular_file(p, ec)) continue;
+    const bool drawn_again = page ? a.view : figure && (a.plot || a.plots_follow);
+    if (!std::filesystem::remove(p, ec))
+      std::fprintf(stderr, "itasc: warning: %s, an earlier run's, could not be removed: %s\n", p.c_str(), ec.message().c_str());
+    else if (!a.quiet && !drawn_again)
+      std::fprintf(stderr, "itasc: note: removed %s, an earlier run's\n", p.c_str());
+  }
+}
+}  // namespace
+
 int runRun(const RunArgs& a) {
   TaskFile tf = loadWithOverrides(a.task, a.seed, a.dt, a.duration);
   if (a.log_rate) {
@@ -141,22 +164,7 @@ int runRun(const RunArgs& a) {
   });
   if (view) view->finish();
   log.finish(a.task);
-  // An earlier run's outputs in DIR (files of these names) that this run has not written: its
-  // view files would replay that run, its figures show it. Those that --plot or --view (or the
-  // demo's plot) draw again are removed too, silently, so that a failed plot leaves none of them
-  // stale. The figures: tools/itasc_plot.py's FIGURES.
-  for (const char* name : {"view.html", "view_frames.csv", "view_scene.json", "estimates.png", "estimate_errors.png",
-                           "laser_distances.png", "paths.png", "tracking_errors.png", "joints.png", "top_view.png"}) {
-    const std::filesystem::path p = dir / name;
-    const std::string n = name;
-    const bool written = n != "view.html" && !n.ends_with(".png") && view.has_value();
-    if (!earlier_run || written || !std::filesystem::is_regular_file(p, ec)) continue;
-    const bool drawn_again = n == "view.html" ? a.view : n.ends_with(".png") && (a.plot || a.plots_follow);
-    if (!std::filesystem::remove(p, ec))
-      std::fprintf(stderr, "itasc: warning: %s, an earlier run's, could not be removed: %s\n", p.c_str(), ec.message().c_str());
-    else if (!a.quiet && !drawn_again)
-      std::fprintf(stderr, "itasc: note: removed %s, an earlier run's\n", p.c_str());
-  }
+  if (earlier_run) removeEarlierOutputs(dir, a, view.has_value());
   if (!a.quiet) {
     for (const auto& w : log.warnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
     for (const auto& w : log.serviceWarnings()) std::fprintf(stderr, "itasc: warning: %s\n", w.c_str());
