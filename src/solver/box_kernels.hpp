@@ -22,7 +22,9 @@ constexpr double kPivot = 1e-8, kDependent = 1e-14;
 /// each pivot checked (kDependent, kPivot): a dependent row gets a zero column in L (and is
 /// implied by the others). The trailing (q - p) block is left as the Schur complement
 /// G_kk - L_kU L_kU^T. False for a pivot between the two thresholds; `rank` the rows kept.
-inline bool partialCholesky(Eigen::Ref<Eigen::MatrixXd> G, int p, int q, int& rank) {
+template <typename Derived>
+bool partialCholesky(const Eigen::MatrixBase<Derived>& G_, int p, int q, int& rank) {
+  Eigen::MatrixBase<Derived>& G = const_cast<Eigen::MatrixBase<Derived>&>(G_);  // choleskyInPlace's idiom
   rank = 0;
   double max_diag = 0.0;
   for (int j = 0; j < p; ++j) max_diag = std::max(max_diag, G(j, j));

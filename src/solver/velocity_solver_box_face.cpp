@@ -200,7 +200,22 @@ void VelocitySolver::boxFix(bool with_hold) {
 
 int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int stop_rank, bool want_beta,
                             SolveReport& rep) {
-  const int p = bx_p_, q = p + m;
+  // The stacked rows' count q = p + m as a compile-time size up to 4 (their Gram matrix, factor
+  // and right-hand sides as fixed-size views: the loops over q unrolled; the same arithmetic in
+  // the same order, so the same bits as the dynamic-size face, boxFaceQ<0>).
+  switch (bx_p_ + m) {
+    case 1: return boxFaceQ<1>(L, m, target, stop_rank, want_beta, rep);
+    case 2: return boxFaceQ<2>(L, m, target, stop_rank, want_beta, rep);
+    case 3: return boxFaceQ<3>(L, m, target, stop_rank, want_beta, rep);
+    case 4: return boxFaceQ<4>(L, m, target, stop_rank, want_beta, rep);
+    default: return boxFaceQ<0>(L, m, target, stop_rank, want_beta, rep);
+  }
+}
+
+template <int Q>
+int VelocitySolver::boxFaceQ(Level& L, int m, const Eigen::VectorXd& target, int stop_rank, bool want_beta,
+                             SolveReport& rep) {
+  const int p = bx_p_, q = Q > 0 ? Q : p + m;
   // Plain loops over the column-major workspaces from here to the factor (sizes are a few rows
   // and joints: Eigen's dynamic-size expressions cost more than their arithmetic here).
   const Eigen::Index ls = bx_S_.outerStride(), lf = bx_SF_.outerStride(), lg = bx_G_.outerStride();
@@ -227,7 +242,10 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
     if (d != 0.0)
       for (int a = 0; a < q; ++a) rhs_p[a] -= d * col[a];
   }
-  auto rhs = bx_y_.head(q);
+  auto rhs = [&] {  // fixed-size views where the face's size is known at compile time
+    if constexpr (Q > 0) return bx_y_.template head<Q>();
+    else return bx_y_.head(q);
+  }();
   // S_F, and the lower triangle of G = S_F S_F^T as a sum of the free columns' outer products.
   double* SFp = bx_SF_.data();
   double* Gp = bx_G_.data();
@@ -244,7 +262,10 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
     }
   }
   auto SF = bx_SF_.topLeftCorner(q, f);
-  auto G = bx_G_.topLeftCorner(q, q);
+  auto G = [&] {
+    if constexpr (Q > 0) return bx_G_.template topLeftCorner<Q, Q>();
+    else return bx_G_.topLeftCorner(q, q);
+  }();
   int rank_u = 0;
   if (!partialCholesky(G, p, q, rank_u)) return kBoxBail;
   const int freedom = f - rank_u;  // the directions null(U_F) leaves the level
@@ -266,12 +287,15 @@ int VelocitySolver::boxFace(Level& L, int m, const Eigen::VectorXd& target, int 
       if (exact) Sig(0, 0) = std::sqrt(Sig(0, 0));
     } else {
       exact = choleskyAboveShift(Sig, F, t2);
-      if (exact) Sig.triangularView<Eigen::Lower>() = F.triangularView<Eigen::Lower>();
+      if (exact) Sig.template triangularView<Eigen::Lower>() = F.template triangularView<Eigen::Lower>();
     }
   }
   if (exact) {
     if (want_beta) {  // the residual's and the target's right-hand sides through one pair of substitutions
-      auto yb = bx_yb_.head(q);
+      auto yb = [&] {
+        if constexpr (Q > 0) return bx_yb_.template head<Q>();
+        else return bx_yb_.head(q);
+      }();
       yb.head(p).setZero();
       yb.tail(m) = target.head(m);
       choleskySolve2(G, rhs, yb);

@@ -344,6 +344,9 @@ class VelocitySolver {
   /// to the target (want_beta), bx_r_ the level's residual. Returns the level's rank, or kBoxBail;
   /// where fewer than stop_rank directions are left, returns their number without solving.
   int boxFace(Level& L, int m, const Eigen::VectorXd& target, int stop_rank, bool want_beta, SolveReport& rep);
+  /// boxFace with the stacked rows' count p + m = Q fixed at compile time (0: at run time).
+  template <int Q>
+  int boxFaceQ(Level& L, int m, const Eigen::VectorXd& target, int stop_rank, bool want_beta, SolveReport& rep);
   /// The level's solve in null(U_F) the general eigen path would make (damped, rank-truncated),
   /// on A~ = A^_F P (m x f); returns the level's rank (velocity_solver_box.cpp).
   int boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, int m, int f, int meaningful, bool normal,
