@@ -66,7 +66,7 @@ void smallEigenvalues(const Eigen::MatrixBase<Derived>& M, int m, Eigen::Ref<Eig
     const double h = 0.5 * (M(0, 0) + M(1, 1)), g = std::hypot(0.5 * (M(0, 0) - M(1, 1)), M(1, 0));
     ev[1] = h + g;
     ev[0] = ev[1] > 0.0 ? (M(0, 0) * M(1, 1) - M(1, 0) * M(1, 0)) / ev[1] : h - g;
-  } else {
+  } else if constexpr (Derived::RowsAtCompileTime == Eigen::Dynamic || Derived::RowsAtCompileTime == 3) {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
     es.computeDirect(Eigen::Matrix3d(M), Eigen::EigenvaluesOnly);
     ev = es.eigenvalues();

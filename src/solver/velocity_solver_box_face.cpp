@@ -35,6 +35,18 @@ bool VelocitySolver::boxUpperFactor() {
 
 int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, int m, int f, int meaningful,
                                    bool normal, const Eigen::VectorXd& target, bool want_beta, SolveReport& rep) {
+  // The size d of M (below) as a compile-time size up to 3, as boxFace's q: the same bits.
+  switch (normal ? f : m) {
+    case 1: return boxDampedSolveD<1>(At, m, f, meaningful, normal, target, want_beta, rep);
+    case 2: return boxDampedSolveD<2>(At, m, f, meaningful, normal, target, want_beta, rep);
+    case 3: return boxDampedSolveD<3>(At, m, f, meaningful, normal, target, want_beta, rep);
+    default: return boxDampedSolveD<0>(At, m, f, meaningful, normal, target, want_beta, rep);
+  }
+}
+
+template <int D>
+int VelocitySolver::boxDampedSolveD(const Eigen::Ref<const Eigen::MatrixXd>& At, int m, int f, int meaningful,
+                                    bool normal, const Eigen::VectorXd& target, bool want_beta, SolveReport& rep) {
   // The general eigen path (solveByEigen) on A~ (m x f, the level in null(U_F)), its residual
   // in bx_r_: dF (bx_t_) += the damped pseudoinverse's step, beta_ on the free joints. Rows
   // form M = A~ A~^T (m x m), or, without rows above and fewer free joints than rows, the normal
@@ -47,19 +59,29 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   // no rows above (bx_p_ == 0) At is boxFace's S_F, and the rows form takes M from boxFace's
   // Gram matrix, which that decline leaves untouched.
   const double eps = opt_.damping_threshold, tol2 = opt_.rank_tolerance * opt_.rank_tolerance;
-  const int d = normal ? f : m;
-  auto M = bx_E_.topLeftCorner(d, d);
+  const int d = D > 0 ? D : (normal ? f : m);
+  // d x d and d views of the workspaces, fixed-size for D > 0 (y and yt below are d long: the
+  // rows form's d is m).
+  auto square = [&](Eigen::MatrixXd& X) {
+    if constexpr (D > 0) return X.template topLeftCorner<D, D>();
+    else return X.topLeftCorner(d, d);
+  };
+  auto head = [&](Eigen::VectorXd& v) {
+    if constexpr (D > 0) return v.template head<D>();
+    else return v.head(d);
+  };
+  auto M = square(bx_E_);
   if (normal)
     M.noalias() = At.transpose().lazyProduct(At);
   else if (bx_p_ == 0)  // no rows above: boxFace's S_F S_F^T (lower triangle), untouched, is A~ A~^T
     M = bx_G_.topLeftCorner(m, m).selfadjointView<Eigen::Lower>();
   else
     M.noalias() = At.lazyProduct(At.transpose());
-  auto ev = bx_ev_.head(d);
+  auto ev = head(bx_ev_);
   auto jacobi = [&] {
     auto Mc = bx_M_.topLeftCorner(d, d);
     Mc = M;
-    (void)symmetricEigen(Mc, ev, bx_V_.topLeftCorner(d, d));
+    (void)symmetricEigen(Mc, bx_ev_.head(d), bx_V_.topLeftCorner(d, d));
   };
   // The closed-form eigenvalues where they are as accurate as Jacobi's (to rounding in M): 1 x
   // 1 and 2 x 2 always; 3 x 3 where no two are within 1e-3 ev_max (the cubic's roots lose
@@ -76,13 +98,16 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   // (accurate to rounding in M, as Jacobi's eigenvalue): dropped where that is clearly below zero2.
   bool dropped = false;
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
-  if (closed && d == 3 && !normal && meaningful == 3 && !(ev[0] > 100.0 * zero2) && ev[1] > 100.0 * zero2) {
-    const Eigen::Matrix3d M3 = M;
-    v0 = nullDirection3(M3);
-    if (v0.squaredNorm() > 0.0) {
-      v0.normalize();
-      const double rq = v0.dot(M3 * v0);
-      if (rq <= 0.01 * zero2) dropped = true, ev[0] = rq;
+  constexpr bool kMayDrop = D == 0 || D == 3;  // only a 3 x 3 M drops a direction (d == 3 below)
+  if constexpr (kMayDrop) {
+    if (closed && d == 3 && !normal && meaningful == 3 && !(ev[0] > 100.0 * zero2) && ev[1] > 100.0 * zero2) {
+      const Eigen::Matrix3d M3 = M;
+      v0 = nullDirection3(M3);
+      if (v0.squaredNorm() > 0.0) {
+        v0.normalize();
+        const double rq = v0.dot(M3 * v0);
+        if (rq <= 0.01 * zero2) dropped = true, ev[0] = rq;
+      }
     }
   }
   double sigma_min = 0.0, lambda2 = 0.0;
@@ -104,10 +129,11 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
   if (closed && meaningful == d && (ev[0] > 100.0 * zero2 || dropped)) {
     // (M + lambda^2 I)^-1 over the directions kept: a dropped v0 is lifted to ev_max (any
     // positive value would do) and projected out of the right-hand side.
-    auto F = bx_V_.topLeftCorner(d, d);
+    auto F = square(bx_V_);
     F = M;
     F.diagonal().array() += lambda2;
-    if (dropped) F.noalias() += ev[d - 1] * (v0 * v0.transpose());
+    if constexpr (kMayDrop)
+      if (dropped) F.noalias() += ev[d - 1] * (v0 * v0.transpose());
     if (choleskyInPlace(F)) {
       // c = A~^# (lambda) rhs in joint space (f), for the residual and, where wanted, for the
       // target (beta), both right-hand sides through one pair of substitutions.
@@ -125,13 +151,15 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
         }
         dF += v;
       } else {
-        auto y = bx_w2_.head(m);
+        auto y = head(bx_w2_);
         y = res;
-        if (dropped) y -= v0.dot(y) * v0;
+        if constexpr (kMayDrop)
+          if (dropped) y -= v0.dot(y) * v0;
         if (want_beta) {
-          auto yt = bx_yb_.head(m);
+          auto yt = head(bx_yb_);
           yt = target.head(m);
-          if (dropped) yt -= v0.dot(yt) * v0;
+          if constexpr (kMayDrop)
+            if (dropped) yt -= v0.dot(yt) * v0;
           choleskySolve2(F, y, yt);
           c.noalias() = At.transpose().lazyProduct(yt);
           for (int j = 0; j < f; ++j) beta_[bx_free_[static_cast<std::size_t>(j)]] = c[j];
@@ -151,8 +179,8 @@ int VelocitySolver::boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, 
     damping();
   }
   report();
-  const auto V = bx_V_.topLeftCorner(d, d);
-  auto coef = bx_yb_.head(d);
+  const auto V = square(bx_V_);
+  auto coef = head(bx_yb_);
   auto weigh = [&] {
     for (int i = 0; i < d; ++i) {
       const double si2 = (i >= d - meaningful && ev[i] > zero2) ? ev[i] : 0.0, den = si2 + lambda2;

@@ -351,6 +351,10 @@ class VelocitySolver {
   /// on A~ = A^_F P (m x f); returns the level's rank (velocity_solver_box.cpp).
   int boxDampedSolve(const Eigen::Ref<const Eigen::MatrixXd>& At, int m, int f, int meaningful, bool normal,
                      const Eigen::VectorXd& target, bool want_beta, SolveReport& rep);
+  /// boxDampedSolve with the size of its M, d, fixed at compile time (0: at run time).
+  template <int D>
+  int boxDampedSolveD(const Eigen::Ref<const Eigen::MatrixXd>& At, int m, int f, int meaningful, bool normal,
+                     const Eigen::VectorXd& target, bool want_beta, SolveReport& rep);
   /// The fixed joints of a face: the working set fix_ at c_, and (with_hold) the joints the
   /// levels above hold, at x_prev_.
   void boxFix(bool with_hold);
