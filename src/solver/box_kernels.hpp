@@ -56,6 +56,20 @@ bool partialCholesky(const Eigen::MatrixBase<Derived>& G_, int p, int q, int& ra
   return true;
 }
 
+/// The first n entries of v, and the n x n top-left corner of X: fixed-size views where the size
+/// is known at compile time (N > 0, then n == N), else dynamic ones (N == 0). The same storage
+/// either way: a kernel written on them does the same arithmetic, with its loops unrolled.
+template <int N>
+auto headView(Eigen::VectorXd& v, int n) {
+  if constexpr (N > 0) return v.template head<N>();
+  else return v.head(n);
+}
+template <int N>
+auto cornerView(Eigen::MatrixXd& X, int n) {
+  if constexpr (N > 0) return X.template topLeftCorner<N, N>();
+  else return X.topLeftCorner(n, n);
+}
+
 /// The eigenvalues of a symmetric m x m M (m <= 3), ascending, in closed form (accurate to
 /// rounding relative to the largest).
 template <typename Derived>

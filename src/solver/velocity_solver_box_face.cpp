@@ -14,6 +14,8 @@
 
 namespace itasc {
 
+using box::cornerView;
+using box::headView;
 using box::nullDirection3;
 using box::partialCholesky;
 using box::smallEigenvalues;
@@ -62,22 +64,14 @@ int VelocitySolver::boxDampedSolveD(const Eigen::Ref<const Eigen::MatrixXd>& At,
   const int d = D > 0 ? D : (normal ? f : m);
   // d x d and d views of the workspaces, fixed-size for D > 0 (y and yt below are d long: the
   // rows form's d is m).
-  auto square = [&](Eigen::MatrixXd& X) {
-    if constexpr (D > 0) return X.template topLeftCorner<D, D>();
-    else return X.topLeftCorner(d, d);
-  };
-  auto head = [&](Eigen::VectorXd& v) {
-    if constexpr (D > 0) return v.template head<D>();
-    else return v.head(d);
-  };
-  auto M = square(bx_E_);
+  auto M = cornerView<D>(bx_E_, d);
   if (normal)
     M.noalias() = At.transpose().lazyProduct(At);
   else if (bx_p_ == 0)  // no rows above: boxFace's S_F S_F^T (lower triangle), untouched, is A~ A~^T
     M = bx_G_.topLeftCorner(m, m).selfadjointView<Eigen::Lower>();
   else
     M.noalias() = At.lazyProduct(At.transpose());
-  auto ev = head(bx_ev_);
+  auto ev = headView<D>(bx_ev_, d);
   auto jacobi = [&] {
     auto Mc = bx_M_.topLeftCorner(d, d);
     Mc = M;
@@ -129,7 +123,7 @@ int VelocitySolver::boxDampedSolveD(const Eigen::Ref<const Eigen::MatrixXd>& At,
   if (closed && meaningful == d && (ev[0] > 100.0 * zero2 || dropped)) {
     // (M + lambda^2 I)^-1 over the directions kept: a dropped v0 is lifted to ev_max (any
     // positive value would do) and projected out of the right-hand side.
-    auto F = square(bx_V_);
+    auto F = cornerView<D>(bx_V_, d);
     F = M;
     F.diagonal().array() += lambda2;
     if constexpr (kMayDrop)
@@ -151,12 +145,12 @@ int VelocitySolver::boxDampedSolveD(const Eigen::Ref<const Eigen::MatrixXd>& At,
         }
         dF += v;
       } else {
-        auto y = head(bx_w2_);
+        auto y = headView<D>(bx_w2_, d);
         y = res;
         if constexpr (kMayDrop)
           if (dropped) y -= v0.dot(y) * v0;
         if (want_beta) {
-          auto yt = head(bx_yb_);
+          auto yt = headView<D>(bx_yb_, d);
           yt = target.head(m);
           if constexpr (kMayDrop)
             if (dropped) yt -= v0.dot(yt) * v0;
@@ -179,8 +173,8 @@ int VelocitySolver::boxDampedSolveD(const Eigen::Ref<const Eigen::MatrixXd>& At,
     damping();
   }
   report();
-  const auto V = square(bx_V_);
-  auto coef = head(bx_yb_);
+  const auto V = cornerView<D>(bx_V_, d);
+  auto coef = headView<D>(bx_yb_, d);
   auto weigh = [&] {
     for (int i = 0; i < d; ++i) {
       const double si2 = (i >= d - meaningful && ev[i] > zero2) ? ev[i] : 0.0, den = si2 + lambda2;
@@ -270,10 +264,7 @@ int VelocitySolver::boxFaceQ(Level& L, int m, const Eigen::VectorXd& target, int
     if (d != 0.0)
       for (int a = 0; a < q; ++a) rhs_p[a] -= d * col[a];
   }
-  auto rhs = [&] {  // fixed-size views where the face's size is known at compile time
-    if constexpr (Q > 0) return bx_y_.template head<Q>();
-    else return bx_y_.head(q);
-  }();
+  auto rhs = headView<Q>(bx_y_, q);  // fixed-size views where the face's size is known at compile time
   // S_F, and the lower triangle of G = S_F S_F^T as a sum of the free columns' outer products.
   double* SFp = bx_SF_.data();
   double* Gp = bx_G_.data();
@@ -290,10 +281,7 @@ int VelocitySolver::boxFaceQ(Level& L, int m, const Eigen::VectorXd& target, int
     }
   }
   auto SF = bx_SF_.topLeftCorner(q, f);
-  auto G = [&] {
-    if constexpr (Q > 0) return bx_G_.template topLeftCorner<Q, Q>();
-    else return bx_G_.topLeftCorner(q, q);
-  }();
+  auto G = cornerView<Q>(bx_G_, q);
   int rank_u = 0;
   if (!partialCholesky(G, p, q, rank_u)) return kBoxBail;
   const int freedom = f - rank_u;  // the directions null(U_F) leaves the level
@@ -320,10 +308,7 @@ int VelocitySolver::boxFaceQ(Level& L, int m, const Eigen::VectorXd& target, int
   }
   if (exact) {
     if (want_beta) {  // the residual's and the target's right-hand sides through one pair of substitutions
-      auto yb = [&] {
-        if constexpr (Q > 0) return bx_yb_.template head<Q>();
-        else return bx_yb_.head(q);
-      }();
+      auto yb = headView<Q>(bx_yb_, q);
       yb.head(p).setZero();
       yb.tail(m) = target.head(m);
       choleskySolve2(G, rhs, yb);
